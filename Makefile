@@ -1,0 +1,35 @@
+# umv_lab: one virtual environment in .venv, everything runs through it.
+VENV     ?= .venv
+PY       := $(VENV)/bin/python
+UMV      := $(VENV)/bin/umv
+DEVICE   ?= cpu
+ENVS     ?= 64
+ITERS    ?= 150
+export GIT_PYTHON_REFRESH := quiet
+
+.PHONY: install train test bench assets lint clean
+
+$(PY):
+	python3 -m venv $(VENV)
+	$(PY) -m pip install -q --upgrade pip
+
+install: $(PY)            ## create .venv and install umv_lab with its pinned dependencies
+	$(PY) -m pip install -q -e ".[dev]"
+
+train: install            ## train the drive policy (CPU by default: make train DEVICE=cuda ENVS=4096)
+	$(UMV) train task=drive env.num_envs=$(ENVS) agent.max_iterations=$(ITERS) sim.device=$(DEVICE)
+
+test: install             ## the test suite (what CI runs)
+	$(PY) -m pytest -q
+
+bench: install            ## physics / environment / PPO throughput
+	$(UMV) bench all sim.device=$(DEVICE)
+
+assets: install          ## regenerate assets/usd from umv_lab/robot/params.py
+	$(PY) -m umv_lab.robot.usd_writer
+
+lint: install
+	$(VENV)/bin/ruff check .
+
+clean:
+	rm -rf $(VENV) logs .pytest_cache .ruff_cache

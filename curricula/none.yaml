@@ -1,0 +1,2 @@
+# No curriculum: every term keeps its configured weight and activation.
+{}

@@ -1,0 +1,1 @@
+"""Throughput benchmarks: physics alone, the full environment step, full PPO iterations."""

@@ -1,0 +1,160 @@
+"""``umv bench physics|env|ppo|all``: env-steps/s against the number of worlds.
+
+Options (key=value): ``sim.device`` (cpu), ``num_envs`` (list, default 64,256 on CPU and
+1024,4096,8192 on CUDA), ``task`` (drive), ``steps`` (policy steps timed), ``iterations`` (PPO
+iterations timed), ``eager`` (also time without graph capture, default true for physics),
+``out`` (write the table as JSON).
+"""
+
+from __future__ import annotations
+
+import json
+import platform
+import time
+from typing import Any
+
+import torch
+import yaml
+
+from umv_lab.managers.errors import ConfigError
+
+MODES = ("physics", "env", "ppo", "all")
+OPTIONS = {
+    "sim.device": "cpu",
+    "num_envs": None,
+    "task": "drive",
+    "steps": 100,
+    "iterations": 3,
+    "eager": True,
+    "out": None,
+}
+
+
+def _parse(args: list[str]) -> tuple[str, dict[str, Any]]:
+    if not args or args[0] not in MODES:
+        raise ConfigError(f"bench: first argument must be one of {', '.join(MODES)}")
+    opts = dict(OPTIONS)
+    for a in args[1:]:
+        if "=" not in a:
+            raise ConfigError(f"bench: bad option '{a}'; valid: {', '.join(OPTIONS)} as key=value")
+        k, v = a.split("=", 1)
+        if k not in OPTIONS:
+            raise ConfigError(f"bench: unknown option '{k}'; valid: {', '.join(OPTIONS)}")
+        opts[k] = yaml.safe_load(v)
+    if opts["num_envs"] is None:
+        opts["num_envs"] = [1024, 4096, 8192] if str(opts["sim.device"]).startswith("cuda") else [64, 256]
+    if isinstance(opts["num_envs"], int):
+        opts["num_envs"] = [opts["num_envs"]]
+    return args[0], opts
+
+
+def _sync(device: str) -> None:
+    if device.startswith("cuda"):
+        torch.cuda.synchronize()
+
+
+def _cfg(task: str, device: str, n: int, use_graph: bool = True) -> dict[str, Any]:
+    from umv_lab.config.loader import compose_task
+
+    cfg = compose_task(task)
+    cfg["sim"]["device"] = device
+    cfg["sim"]["use_graph"] = use_graph
+    cfg["env"]["num_envs"] = n
+    return cfg
+
+
+def bench_physics(task: str, device: str, n: int, steps: int, use_graph: bool) -> float:
+    """Policy steps/s of the simulation alone (random setpoints, no managers)."""
+    from umv_lab.config.loader import sim_cfg
+    from umv_lab.sim.simulation import Simulation
+
+    sim = Simulation(sim_cfg(_cfg(task, device, n, use_graph)), log=False)
+    n_act = len(sim.actuator.joint_names)
+    pos = torch.zeros(n, n_act, device=sim.torch_device)
+    for _ in range(5):
+        sim.step()
+    _sync(device)
+    t0 = time.perf_counter()
+    for _ in range(steps):
+        sim.set_joint_targets(pos, pos)
+        sim.step()
+    _sync(device)
+    return n * steps / (time.perf_counter() - t0)
+
+
+def bench_env(task: str, device: str, n: int, steps: int) -> float:
+    """Policy steps/s of the full environment step with every manager of ``task``."""
+    from umv_lab.envs.factory import make_env
+
+    env = make_env(_cfg(task, device, n), log=False)
+    act = torch.zeros(n, env.action_manager.action_dim, device=env.device)
+    for _ in range(5):
+        env.step(act)
+    _sync(device)
+    t0 = time.perf_counter()
+    with torch.inference_mode():
+        for _ in range(steps):
+            env.step(act.uniform_(-1, 1))
+    _sync(device)
+    return n * steps / (time.perf_counter() - t0)
+
+
+def bench_ppo(task: str, device: str, n: int, iterations: int) -> float:
+    """Env steps/s of full PPO iterations (collection and update), after one warm-up iteration."""
+    from umv_lab.envs.factory import make_env
+    from umv_lab.rl.train import make_runner
+
+    cfg = _cfg(task, device, n)
+    env = make_env(cfg, log=False)
+    runner = make_runner(env, cfg, log_dir=None)
+    runner.learn(1)
+    _sync(device)
+    t0 = time.perf_counter()
+    runner.learn(iterations)
+    _sync(device)
+    return n * int(cfg["agent"]["num_steps_per_env"]) * iterations / (time.perf_counter() - t0)
+
+
+def hardware(device: str) -> str:
+    """A one-line description of the machine that ran the benchmark."""
+    if device.startswith("cuda"):
+        return f"{torch.cuda.get_device_name(device)} (torch {torch.__version__})"
+    import os
+
+    return f"{platform.processor() or platform.machine()} CPU, {os.cpu_count()} cores (torch {torch.__version__})"
+
+
+def run_bench(args: list[str]) -> int:
+    """Run the benchmarks and print a table of env-steps/s."""
+    mode, o = _parse(args)
+    from umv_lab.sim.backend import resolve_device
+
+    device = resolve_device(str(o["sim.device"]))
+    rows = []
+    for n in o["num_envs"]:
+        row: dict[str, Any] = {"num_envs": n}
+        if mode in ("physics", "all"):
+            row["physics_graph"] = bench_physics(o["task"], device, n, o["steps"], True)
+            if o["eager"]:
+                row["physics_eager"] = bench_physics(o["task"], device, n, max(o["steps"] // 5, 5), False)
+        if mode in ("env", "all"):
+            row["env"] = bench_env(o["task"], device, n, o["steps"])
+        if mode in ("ppo", "all"):
+            row["ppo"] = bench_ppo(o["task"], device, n, o["iterations"])
+        if "physics_graph" in row:
+            for k in ("env", "ppo"):
+                if k in row:
+                    row[f"{k}/physics"] = row[k] / row["physics_graph"]
+        rows.append(row)
+        print(json.dumps({k: (round(v, 3) if isinstance(v, float) else v) for k, v in row.items()}), flush=True)
+    keys = [k for k in rows[0] if k != "num_envs"]
+    print(f"\nenv-steps/s on {hardware(device)}, task {o['task']}, {device}")
+    print("| worlds | " + " | ".join(keys) + " |")
+    print("|---" * (len(keys) + 1) + "|")
+    for r in rows:
+        cells = [f"{r[k]:.2f}" if "/" in k else f"{r[k]:,.0f}" for k in keys]
+        print(f"| {r['num_envs']} | " + " | ".join(cells) + " |")
+    if o["out"]:
+        with open(o["out"], "w") as f:
+            json.dump({"hardware": hardware(device), "device": device, "task": o["task"], "rows": rows}, f, indent=2)
+    return 0

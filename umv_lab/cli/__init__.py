@@ -1,0 +1,1 @@
+"""The ``umv`` command line."""

@@ -1,0 +1,115 @@
+"""``umv <command> [key=value ...]``: list, train, eval, play, export, replay, bench, assets."""
+
+from __future__ import annotations
+
+import os
+import sys
+from collections.abc import Callable
+
+USAGE = """usage: umv <command> [key=value ...]
+
+commands:
+  list                               registered tasks and curricula
+  train   task=<name> [overrides]    train a task (or resume=<run dir>)
+  eval    checkpoint=<run|model.pt>  tracking error / success of a policy over a grid
+  play    checkpoint=<..>|policy=<.onnx> [record=<file.rrd>]   run a policy and print metrics
+  export  <run dir or model.pt>      write export/<task>.onnx with metadata and check parity
+  replay  <episode.npz> [out=<file.rrd>]                        build a rerun recording
+  bench   physics|env|ppo [sim.device=cpu num_envs=64,256]     throughput benchmarks
+  assets  [out_dir]                  regenerate the robot USD files
+
+overrides: a.b=value sets a key, +a.b=value adds one, ~a.b removes one
+examples:
+  umv train task=drive env.num_envs=64 agent.max_iterations=50 sim.device=cpu
+  umv train resume=logs/drive/2026-12-14_10-00-00
+"""
+
+
+def _cmd_list(args: list[str]) -> int:
+    from umv_lab.config.loader import available
+    from umv_lab.config.paths import CURRICULA_DIR, TASKS_DIR
+    from umv_lab.tasks_table import task_rows
+
+    print("tasks:")
+    for name, formulation, description in task_rows():
+        print(f"  {name:<12} {formulation:<10} {description}")
+    print("curricula:", ", ".join(available(CURRICULA_DIR)))
+    del TASKS_DIR
+    return 0
+
+
+def _cmd_train(args: list[str]) -> int:
+    from umv_lab.config.loader import load_run_config
+    from umv_lab.rl.train import train
+
+    train(load_run_config(args))
+    return 0
+
+
+def _cmd_bench(args: list[str]) -> int:
+    from umv_lab.bench.cli import run_bench
+
+    return run_bench(args)
+
+
+def _cmd_assets(args: list[str]) -> int:
+    from pathlib import Path
+
+    from umv_lab.robot.usd_writer import write_assets
+
+    out = Path(args[0]) if args else None
+    for p in write_assets(out) if out else write_assets():
+        print(p)
+    return 0
+
+
+def _lazy(module: str, func: str) -> Callable[[list[str]], int]:
+    def run(args: list[str]) -> int:
+        import importlib
+
+        return getattr(importlib.import_module(module), func)(args)
+
+    return run
+
+
+COMMANDS: dict[str, Callable[[list[str]], int]] = {
+    "list": _cmd_list,
+    "train": _cmd_train,
+    "eval": _lazy("umv_lab.eval.cli", "run_eval"),
+    "play": _lazy("umv_lab.play.cli", "run_play"),
+    "export": _lazy("umv_lab.export.cli", "run_export"),
+    "replay": _lazy("umv_lab.replay.cli", "run_replay"),
+    "bench": _cmd_bench,
+    "assets": _cmd_assets,
+}
+
+
+def main(argv: list[str] | None = None) -> int:
+    """Entry point of the ``umv`` console script."""
+    argv = list(sys.argv[1:] if argv is None else argv)
+    os.environ.setdefault("GIT_PYTHON_REFRESH", "quiet")
+    if not argv or argv[0] in ("-h", "--help", "help"):
+        print(USAGE)
+        return 0
+    command, args = argv[0], argv[1:]
+    if command not in COMMANDS:
+        from umv_lab.managers.errors import did_you_mean
+
+        print(
+            f"umv: unknown command '{command}'{did_you_mean(command, list(COMMANDS))}; valid: {', '.join(COMMANDS)}",
+            file=sys.stderr,
+        )
+        return 2
+    from umv_lab.managers.errors import ConfigError
+
+    try:
+        return COMMANDS[command](args)
+    except (ConfigError, FileNotFoundError) as e:
+        if os.environ.get("UMV_DEBUG"):
+            raise
+        print(f"umv {command}: error: {e}", file=sys.stderr)
+        return 2
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,1 @@
+"""Task and run configuration: YAML files under tasks/ and curricula/, Hydra-style overrides."""

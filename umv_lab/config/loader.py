@@ -1,0 +1,177 @@
+"""Compose a run configuration from a task file, a curriculum file and ``key=value`` overrides.
+
+Overrides follow Hydra's syntax: ``task=drive`` and ``curriculum=<name>`` pick config-group files,
+``a.b=value`` sets an existing key (a misspelt key is an error naming the valid ones), ``+a.b=value``
+adds a new key, ``~a.b`` removes one. Values are parsed as YAML (``1e-3``, ``[1, 2]``, ``true``).
+"""
+
+from __future__ import annotations
+
+import copy
+from dataclasses import asdict, fields
+from pathlib import Path
+from typing import Any
+
+import yaml
+
+from umv_lab.config.paths import CURRICULA_DIR, LOGS_DIR, TASKS_DIR
+from umv_lab.managers.errors import ConfigError, did_you_mean
+from umv_lab.sim.config import SimCfg
+
+GROUPS = ("task", "curriculum", "resume")
+RUN_DEFAULTS: dict[str, Any] = {
+    "logdir": str(LOGS_DIR),  # runs go to <logdir>/<task>/<time>
+    "run_name": None,
+    "checkpoint": None,  # for play/export/eval: a run dir or a model_*.pt
+}
+
+
+def available(directory: Path) -> list[str]:
+    """Names of the YAML files in ``directory``."""
+    return sorted(p.stem for p in directory.glob("*.yaml"))
+
+
+def available_tasks() -> list[str]:
+    """Registered task names (files ``tasks/<name>.yaml``)."""
+    return available(TASKS_DIR)
+
+
+def _read_yaml(path: Path) -> dict[str, Any]:
+    with open(path) as f:
+        data = yaml.safe_load(f)
+    return data or {}
+
+
+def _pick(directory: Path, name: str, group: str) -> Path:
+    names = available(directory)
+    if name not in names:
+        raise ConfigError(f"unknown {group} '{name}'{did_you_mean(name, names)}; valid: {', '.join(names)}")
+    return directory / f"{name}.yaml"
+
+
+def compose_task(task: str, curriculum: str | None = None) -> dict[str, Any]:
+    """The full configuration of ``task`` with its (or the given) curriculum, before overrides."""
+    spec = _read_yaml(_pick(TASKS_DIR, task, "task"))
+    curriculum = curriculum or (spec.get("defaults") or {}).get("curriculum") or "none"
+    terms = _read_yaml(_pick(CURRICULA_DIR, curriculum, "curriculum"))
+    sim = asdict(SimCfg())
+    del sim["num_envs"], sim["formulation"]  # set from env.num_envs and the task's formulation
+    sim.update(spec.get("sim") or {})
+    unknown = set(sim) - {f.name for f in fields(SimCfg)} | ({"num_envs", "formulation"} & set(spec.get("sim") or {}))
+    if unknown:
+        raise ConfigError(
+            f"task {task}: unknown sim keys {sorted(unknown)}; valid: {', '.join(f.name for f in fields(SimCfg))}"
+        )
+    env = copy.deepcopy(spec["env"])
+    env["curriculum"] = terms
+    return {
+        "task": spec.get("name", task),
+        "formulation": spec["formulation"],
+        "description": spec.get("description", ""),
+        "curriculum": curriculum,
+        "sim": sim,
+        "env": env,
+        "agent": spec["agent"],
+        "run": dict(RUN_DEFAULTS),
+    }
+
+
+def _split(override: str) -> tuple[str, str, Any]:
+    if override.startswith("~"):
+        return "~", override[1:], None
+    if "=" not in override:
+        raise ConfigError(f"bad override '{override}': expected key=value, +key=value or ~key")
+    key, raw = override.split("=", 1)
+    op = "+" if key.startswith("+") else "="
+    key = key.lstrip("+")
+    try:
+        value = yaml.safe_load(raw) if raw != "" else None
+    except yaml.YAMLError as e:
+        raise ConfigError(f"bad value in '{override}': {e.__class__.__name__}") from None
+    return op, key, value
+
+
+def _walk(cfg: dict[str, Any], key: str, create: bool) -> tuple[dict[str, Any], str]:
+    parts = key.split(".")
+    node = cfg
+    for i, p in enumerate(parts[:-1]):
+        if not isinstance(node, dict):
+            raise ConfigError(f"cannot set '{key}': '{'.'.join(parts[:i])}' is not a mapping")
+        if p not in node:
+            if create:
+                node[p] = {}
+            else:
+                raise ConfigError(
+                    f"unknown key '{'.'.join(parts[: i + 1])}'{did_you_mean(p, list(node))}; "
+                    f"valid under '{'.'.join(parts[:i]) or '<root>'}': {', '.join(map(str, node))}"
+                )
+        node = node[p]
+    if not isinstance(node, dict):
+        raise ConfigError(f"cannot set '{key}': '{'.'.join(parts[:-1])}' is not a mapping")
+    return node, parts[-1]
+
+
+def apply_overrides(cfg: dict[str, Any], overrides: list[str]) -> dict[str, Any]:
+    """Apply ``key=value`` / ``+key=value`` / ``~key`` overrides to ``cfg`` in place."""
+    for ov in overrides:
+        op, key, value = _split(ov)
+        node, leaf = _walk(cfg, key, create=(op == "+"))
+        if op == "~":
+            if leaf not in node:
+                raise ConfigError(f"cannot remove '{key}': no such key")
+            del node[leaf]
+        elif op == "=" and leaf not in node:
+            where = key.rsplit(".", 1)[0] if "." in key else "<root>"
+            raise ConfigError(
+                f"unknown key '{key}'{did_you_mean(leaf, list(node))}; valid under '{where}': "
+                f"{', '.join(map(str, node))} (use +{key}=... to add a key)"
+            )
+        else:
+            node[leaf] = value
+    return cfg
+
+
+def parse_cli(args: list[str]) -> tuple[dict[str, str], list[str]]:
+    """Split CLI arguments into group selections (``task=``, ``curriculum=``, ``resume=``) and overrides."""
+    groups: dict[str, str] = {}
+    rest: list[str] = []
+    for a in args:
+        key = a.split("=", 1)[0]
+        if key in GROUPS and "=" in a:
+            groups[key] = a.split("=", 1)[1]
+        else:
+            rest.append(a)
+    return groups, rest
+
+
+def load_run_config(args: list[str], need_task: bool = True) -> dict[str, Any]:
+    """Configuration for a command: from ``resume=<run dir>`` or ``task=<name>``, then overrides."""
+    groups, overrides = parse_cli(args)
+    if "resume" in groups:
+        run_dir = Path(groups["resume"])
+        path = run_dir / "config.yaml"
+        if not path.is_file():
+            raise ConfigError(f"resume: '{run_dir}' is not a run directory (no config.yaml there)")
+        cfg = _read_yaml(path)
+        cfg["run"]["resume_dir"] = str(run_dir)
+    elif "task" in groups:
+        cfg = compose_task(groups["task"], groups.get("curriculum"))
+    elif need_task:
+        raise ConfigError(f"missing task=<name>; valid: {', '.join(available_tasks())}")
+    else:
+        return {}
+    return apply_overrides(cfg, overrides)
+
+
+def sim_cfg(cfg: dict[str, Any]) -> SimCfg:
+    """The SimCfg of a run configuration (``env.num_envs`` and ``formulation`` included)."""
+    s = dict(cfg["sim"])
+    s["num_envs"] = int(cfg["env"]["num_envs"])
+    s["formulation"] = cfg["formulation"]
+    valid = {f.name for f in fields(SimCfg)}
+    for k in s:
+        if k not in valid:
+            raise ConfigError(
+                f"unknown key 'sim.{k}'{did_you_mean(k, sorted(valid))}; valid: {', '.join(sorted(valid))}"
+            )
+    return SimCfg(**s)

@@ -1,0 +1,1 @@
+"""Environments built from managers on top of the simulation layer."""

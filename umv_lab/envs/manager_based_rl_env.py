@@ -1,0 +1,125 @@
+"""The manager-based RL environment: decimation, auto-reset, time-outs, all batched on the device."""
+
+from __future__ import annotations
+
+import math
+from typing import Any
+
+import torch
+
+from umv_lab.managers.action_manager import ActionManager
+from umv_lab.managers.command_manager import CommandManager
+from umv_lab.managers.curriculum_manager import CurriculumManager
+from umv_lab.managers.event_manager import EventManager
+from umv_lab.managers.observation_manager import ObservationManager
+from umv_lab.managers.reward_manager import RewardManager
+from umv_lab.managers.termination_manager import TerminationManager
+from umv_lab.sim.simulation import Simulation
+
+
+class ManagerBasedRlEnv:
+    """N robots, one policy step per :meth:`step`, resets of finished episodes done in place.
+
+    ``cfg`` is a task config (see ``tasks/*.yaml``) resolved to plain Python containers. The step
+    order follows Isaac Lab: actions -> physics (decimation substeps) -> terminations -> rewards ->
+    curriculum and resets of finished environments -> interval events -> commands -> observations.
+    No step involves a per-environment Python loop or a host synchronisation.
+    """
+
+    def __init__(self, cfg: dict[str, Any], sim: Simulation, num_steps_per_env: int = 24, log: bool = True) -> None:
+        self.cfg = cfg
+        self.sim = sim
+        self.num_envs = sim.num_envs
+        self.device = sim.torch_device
+        self.step_dt = sim.step_dt
+        self.physics_dt = sim.physics_dt
+        self.decimation = sim.cfg.decimation
+        self.max_episode_length_s = float(cfg["episode_length_s"])
+        self.max_episode_length = math.ceil(self.max_episode_length_s / self.step_dt)
+        self.num_steps_per_env = num_steps_per_env
+        self.common_step_counter = 0
+        self.episode_length_buf = torch.zeros(self.num_envs, dtype=torch.long, device=self.device)
+        self.randomizer = sim.randomizer
+        self.nonfinite_count = torch.zeros((), dtype=torch.long, device=self.device)
+        self.extras: dict[str, Any] = {}
+        # managers (commands first: observations and rewards read them)
+        self.command_manager = CommandManager(self, cfg.get("commands") or {})
+        self.action_manager = ActionManager(self, cfg["actions"])
+        self.event_manager = EventManager(self, cfg.get("events") or {})
+        self.termination_manager = TerminationManager(self, cfg.get("terminations") or {})
+        self.reward_manager = RewardManager(self, cfg.get("rewards") or {})
+        self.curriculum_manager = CurriculumManager(self, cfg.get("curriculum") or {})
+        everyone = torch.ones(self.num_envs, dtype=torch.bool, device=self.device)
+        self.event_manager.apply("startup", everyone)
+        self._reset(everyone)
+        self.observation_manager = ObservationManager(self, cfg["observations"])
+        self.obs = self.observation_manager.compute()
+        if log:
+            print(self.summary(), flush=True)
+
+    # ------------------------------------------------------------------------------------- helpers
+    @property
+    def learning_iteration(self) -> int:
+        """PPO iterations done so far (policy steps / steps per iteration)."""
+        return self.common_step_counter // self.num_steps_per_env
+
+    @property
+    def robot(self) -> Any:
+        return self.sim.robot
+
+    def summary(self) -> str:
+        managers = (
+            self.action_manager,
+            self.command_manager,
+            self.observation_manager,
+            self.reward_manager,
+            self.termination_manager,
+            self.event_manager,
+            self.curriculum_manager,
+        )
+        return "\n".join(m.summary() for m in managers)
+
+    # ---------------------------------------------------------------------------------------- step
+    def step(self, action: torch.Tensor) -> tuple[dict[str, torch.Tensor], torch.Tensor, torch.Tensor, dict]:
+        """Apply ``action (N, A)``; returns observations, reward, dones and extras."""
+        self.action_manager.process(action.to(self.device))
+        self.sim.step()
+        self.episode_length_buf += 1
+        self.common_step_counter += 1
+        nonfinite = self.sim.nonfinite_envs()
+        dones = self.termination_manager.compute() | nonfinite
+        terminated = self.termination_manager.terminated | nonfinite
+        time_outs = self.termination_manager.time_outs & ~nonfinite
+        reward = self.reward_manager.compute(self.step_dt)
+        reward = torch.where(nonfinite, torch.zeros_like(reward), torch.nan_to_num(reward))
+        self.nonfinite_count += nonfinite.sum()
+        self.extras = {"log": {}}
+        self.curriculum_manager.compute(dones)
+        self._reset(dones)
+        self.event_manager.apply("interval", dones, self.step_dt)
+        self.command_manager.update(self.step_dt)
+        self.obs = self.observation_manager.compute()
+        self.extras["time_outs"] = time_outs
+        self.extras["terminated"] = terminated
+        self.extras["log"]["Diagnostics/nonfinite_resets"] = self.nonfinite_count.float()
+        return self.obs, reward, dones, self.extras
+
+    def _reset(self, env_mask: torch.Tensor) -> None:
+        """Reset the environments in ``env_mask`` (their logs land in ``extras['log']``)."""
+        logs: dict[str, Any] = {}
+        for m in (self.reward_manager, self.termination_manager, self.curriculum_manager):
+            logs.update(m.reset(env_mask))
+        self.event_manager.apply("reset", env_mask)
+        logs.update(self.command_manager.reset(env_mask))
+        self.action_manager.reset(env_mask)
+        if hasattr(self, "observation_manager"):
+            self.observation_manager.reset(env_mask)
+        self.episode_length_buf.masked_fill_(env_mask, 0)
+        self.extras.setdefault("log", {}).update(logs)
+
+    def reset(self) -> dict[str, torch.Tensor]:
+        """Reset every environment and return the observations."""
+        everyone = torch.ones(self.num_envs, dtype=torch.bool, device=self.device)
+        self._reset(everyone)
+        self.obs = self.observation_manager.compute()
+        return self.obs

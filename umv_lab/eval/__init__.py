@@ -1,0 +1,1 @@
+"""Evaluation commands: tracking error of twist policies, success rates of stunts."""

@@ -1,0 +1,65 @@
+"""Termination manager: constraints as terminations, time-outs kept apart for bootstrapping."""
+
+from __future__ import annotations
+
+from typing import Any
+
+import torch
+
+from umv_lab.managers.term import LastEpisodeStat, format_table, parse_terms
+
+
+class TerminationManager:
+    """ORs boolean terms into ``terminated`` (constraint violations) and ``time_outs``.
+
+    A term with ``time_out: true`` ends the episode without being a failure (PPO bootstraps the value);
+    ``enabled: false`` keeps a term inactive until a curriculum switches it on. Logged per term: the
+    fraction of environments whose latest episode it ended (``Episode_Termination/<term>``).
+    """
+
+    def __init__(self, env: Any, cfg: dict[str, Any]) -> None:
+        self.env = env
+        self.terms = parse_terms("termination", cfg, "terminations", {"time_out": False, "enabled": True}, env)
+        n, dev = env.num_envs, env.device
+        self.names = [t.name for t in self.terms]
+        self.enabled = {t.name: bool(t.settings["enabled"]) for t in self.terms}
+        self.values = {t.name: torch.zeros(n, dtype=torch.bool, device=dev) for t in self.terms}
+        self.terminated = torch.zeros(n, dtype=torch.bool, device=dev)
+        self.time_outs = torch.zeros(n, dtype=torch.bool, device=dev)
+        self._stats = LastEpisodeStat(self.names, n, dev)
+
+    def set_enabled(self, name: str, enabled: bool) -> None:
+        if name not in self.enabled:
+            raise KeyError(f"unknown termination term '{name}'; valid: {', '.join(self.names)}")
+        self.enabled[name] = bool(enabled)
+
+    def term(self, name: str) -> Any:
+        for t in self.terms:
+            if t.name == name:
+                return t
+        raise KeyError(f"unknown termination term '{name}'; valid: {', '.join(self.names)}")
+
+    def compute(self) -> torch.Tensor:
+        """Evaluate all enabled terms; returns ``dones = terminated | time_outs`` ``(N,)``."""
+        self.terminated.zero_()
+        self.time_outs.zero_()
+        for t in self.terms:
+            v = self.values[t.name]
+            if not self.enabled[t.name]:
+                v.zero_()
+                continue
+            v.copy_(t(self.env))
+            target = self.time_outs if t.settings["time_out"] else self.terminated
+            target |= v
+        self.time_outs &= ~self.terminated
+        return self.terminated | self.time_outs
+
+    def reset(self, env_mask: torch.Tensor) -> dict[str, torch.Tensor]:
+        self._stats.record(env_mask, self.values)
+        for t in self.terms:
+            t.reset(env_mask)
+        return {f"Episode_Termination/{n}": v for n, v in self._stats.means().items()}
+
+    def summary(self) -> str:
+        rows = [(t.name, t.func_name, t.settings["time_out"], self.enabled[t.name]) for t in self.terms]
+        return format_table("terminations", ("term", "func", "time_out", "enabled"), rows)

@@ -1,0 +1,11 @@
+"""The term library: functions and classes that managers refer to by name in task configs."""
+
+from umv_lab.mdp import (  # noqa: F401  (importing registers the terms)
+    actions,
+    commands,
+    curriculum,
+    events,
+    observations,
+    rewards,
+    terminations,
+)

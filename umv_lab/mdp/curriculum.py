@@ -1,0 +1,49 @@
+"""Curriculum terms (footnotes of Tables S3-S5 and Table S10)."""
+
+from __future__ import annotations
+
+from typing import Any
+
+import torch
+
+from umv_lab.managers.registry import register
+
+
+@register("curriculum")
+def reward_weight_after(env: Any, env_mask: torch.Tensor, term: str, weight: float, after_iteration: int) -> float:
+    """Switch reward ``term`` to ``weight`` once training passes ``after_iteration``; logs the weight."""
+    rm = env.reward_manager
+    if env.learning_iteration >= after_iteration and rm.weights[term] != weight:
+        rm.set_weight(term, weight)
+    return rm.weights[term]
+
+
+@register("curriculum")
+def termination_after(env: Any, env_mask: torch.Tensor, term: str, after_iteration: int) -> float:
+    """Enable termination ``term`` from ``after_iteration`` on; logs 1 when enabled."""
+    tm = env.termination_manager
+    if env.learning_iteration >= after_iteration:
+        tm.set_enabled(term, True)
+    return float(tm.enabled[term])
+
+
+@register("curriculum")
+def termination_param_ramp(
+    env: Any,
+    env_mask: torch.Tensor,
+    term: str,
+    param: str,
+    start: float,
+    end: float,
+    from_iteration: int,
+    to_iteration: int,
+) -> float:
+    """Ramp termination ``term``'s ``param`` from ``start`` (lenient) to ``end`` between two iterations
+    ("linear interp. A to B", Table S10). The term is enabled from ``from_iteration``."""
+    tm = env.termination_manager
+    it = env.learning_iteration
+    frac = min(max((it - from_iteration) / max(to_iteration - from_iteration, 1), 0.0), 1.0)
+    value = start + frac * (end - start)
+    tm.term(term).params[param] = value
+    tm.set_enabled(term, it >= from_iteration)
+    return value

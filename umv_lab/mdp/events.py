@@ -1,0 +1,115 @@
+"""Event terms: initial-state and physics randomisation (Table S8) and pushes.
+
+Each takes ``env_mask (N,)``, samples values for all N environments and applies them to the masked
+ones only (no host synchronisation). Ranges are ``[lo, hi]`` of uniform distributions.
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+import torch
+
+from umv_lab.managers.registry import register
+from umv_lab.robot import params as robot_params
+from umv_lab.utils.math import quat_from_euler_xyz, quat_rotate
+
+
+def _uniform(n: int, rng: list | tuple, device: torch.device, dims: tuple[int, ...] = ()) -> torch.Tensor:
+    return torch.empty(n, *dims, device=device).uniform_(float(rng[0]), float(rng[1]))
+
+
+def _zero_or(rng: list | tuple | None, n: int, device: torch.device) -> torch.Tensor:
+    return torch.zeros(n, device=device) if rng is None else _uniform(n, rng, device)
+
+
+@register("event")
+def reset_robot_state(
+    env: Any,
+    env_mask: torch.Tensor,
+    x: list | None = None,
+    y: list | None = None,
+    z: list | None = None,
+    roll: list | None = None,
+    pitch: list | None = None,
+    yaw: list | None = None,
+    lin_vel_x: list | None = None,
+    joint_pos: dict | None = None,
+) -> None:
+    """Place the robot at its spawn pose plus offsets (Table S8(B, C)): position offsets [m] (z on top
+    of the wheels-on-ground height), roll/pitch/yaw [rad], forward speed [m/s] along the heading, and
+    per-joint position ranges ``{joint: [lo, hi]}`` (other joints at zero).
+    """
+    n, dev = env.num_envs, env.device
+    pos = torch.stack((_zero_or(x, n, dev), _zero_or(y, n, dev), _zero_or(z, n, dev)), dim=1)
+    pos[:, 2] += robot_params.UMV.spawn_height
+    quat = quat_from_euler_xyz(_zero_or(roll, n, dev), _zero_or(pitch, n, dev), _zero_or(yaw, n, dev))
+    vel_b = torch.zeros(n, 3, device=dev)
+    vel_b[:, 0] = _zero_or(lin_vel_x, n, dev)
+    q = torch.zeros(n, len(env.robot.joint_names), device=dev)
+    for joint, rng in (joint_pos or {}).items():
+        q[:, env.robot.joint_index(joint)] = _uniform(n, rng, dev)
+    env.sim.reset_envs(env_mask, pos, quat, root_lin_vel=quat_rotate(quat, vel_b), joint_pos=q)
+
+
+@register("event")
+def randomize_friction(env: Any, env_mask: torch.Tensor, range: list) -> None:
+    """Friction coefficient of the robot's contact shapes."""
+    env.randomizer.set_friction(env_mask, _uniform(env.num_envs, range, env.device))
+
+
+@register("event")
+def randomize_mass(env: Any, env_mask: torch.Tensor, scale: list) -> None:
+    """Scale of every link's mass and inertia, drawn per link."""
+    n_b = env.sim.layout.bodies_per_world
+    env.randomizer.set_mass_scale(env_mask, _uniform(env.num_envs, scale, env.device, (n_b,)))
+
+
+@register("event")
+def randomize_com(env: Any, env_mask: torch.Tensor, offset: list) -> None:
+    """Offset [m] of every link's centre of mass, per axis."""
+    n_b = env.sim.layout.bodies_per_world
+    env.randomizer.set_com_offset(env_mask, _uniform(env.num_envs, offset, env.device, (n_b, 3)))
+
+
+@register("event")
+def randomize_motor_strength(env: Any, env_mask: torch.Tensor, scale: list) -> None:
+    """Per-actuator torque scale."""
+    n_a = len(env.sim.actuator.joint_names)
+    env.randomizer.set_motor_strength(env_mask, _uniform(env.num_envs, scale, env.device, (n_a,)))
+
+
+@register("event")
+def randomize_pd_gains(env: Any, env_mask: torch.Tensor, scale: list) -> None:
+    """Per-actuator scale of stiffness and damping (drawn independently)."""
+    n_a = len(env.sim.actuator.joint_names)
+    kp = _uniform(env.num_envs, scale, env.device, (n_a,))
+    kd = _uniform(env.num_envs, scale, env.device, (n_a,))
+    env.randomizer.set_pd_gain_scale(env_mask, kp, kd)
+
+
+@register("event")
+def randomize_joint_friction(env: Any, env_mask: torch.Tensor, range: list) -> None:
+    """Coulomb friction [Nm] of every joint."""
+    n_j = len(env.robot.joint_names)
+    env.randomizer.set_joint_friction(env_mask, _uniform(env.num_envs, range, env.device, (n_j,)))
+
+
+@register("event")
+def randomize_action_delay(env: Any, env_mask: torch.Tensor, steps: list) -> None:
+    """Actuation delay of 0 or 1 policy steps (an integer drawn from ``[lo, hi]``)."""
+    lo, hi = int(steps[0]), int(steps[1])
+    delay = torch.randint(lo, hi + 1, (env.num_envs,), device=env.device)
+    env.randomizer.set_action_delay(env_mask, delay)
+
+
+@register("event")
+def push_robot(
+    env: Any, env_mask: torch.Tensor, lin_vel_x: list, lin_vel_y: list, lin_vel_z: list | None = None
+) -> None:
+    """Add a velocity kick [m/s] in the bike's heading frame to the bike base (Table S8(D))."""
+    n, dev = env.num_envs, env.device
+    kick_b = torch.stack((_uniform(n, lin_vel_x, dev), _uniform(n, lin_vel_y, dev), _zero_or(lin_vel_z, n, dev)), 1)
+    kick_w = quat_rotate(env.robot.root_quat, kick_b)
+    qd = env.robot.joint_qd
+    qd[:, 0:3] += kick_w * env_mask.unsqueeze(1)

@@ -1,0 +1,1 @@
+"""The rsl-rl side: VecEnv adapter, runner construction, training with resume."""

@@ -1,0 +1,92 @@
+"""Training with rsl-rl's OnPolicyRunner: run directories, checkpoints, resume."""
+
+from __future__ import annotations
+
+import copy
+import os
+import random
+import time
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import torch
+import yaml
+
+from umv_lab.envs.factory import make_env
+from umv_lab.rl.checkpoints import checkpoints
+
+
+def seed_everything(seed: int) -> None:
+    """Seed Python, NumPy and torch (CPU and CUDA)."""
+    random.seed(seed)
+    np.random.seed(seed)
+    torch.manual_seed(seed)
+
+
+def runner_cfg(cfg: dict[str, Any]) -> dict[str, Any]:
+    """The rsl-rl runner configuration (a copy: rsl-rl mutates it)."""
+    agent = copy.deepcopy(cfg["agent"])
+    agent.setdefault("logger", "tensorboard")
+    agent["run_name"] = cfg["run"].get("run_name")
+    return agent
+
+
+def new_run_dir(cfg: dict[str, Any]) -> Path:
+    """``<logdir>/<task>/<YYYY-mm-dd_HH-MM-SS>[_<run_name>]``, created."""
+    stamp = time.strftime("%Y-%m-%d_%H-%M-%S")
+    name = f"{stamp}_{cfg['run']['run_name']}" if cfg["run"].get("run_name") else stamp
+    path = Path(cfg["run"]["logdir"]) / cfg["task"] / name
+    path.mkdir(parents=True, exist_ok=False)
+    return path
+
+
+def make_runner(env: Any, cfg: dict[str, Any], log_dir: Path | None) -> Any:
+    """An OnPolicyRunner on the env's device."""
+    from rsl_rl.runners import OnPolicyRunner
+
+    from umv_lab.rl.vecenv import RslRlVecEnv
+
+    vec = RslRlVecEnv(env, cfg)
+    return OnPolicyRunner(vec, runner_cfg(cfg), log_dir=str(log_dir) if log_dir else None, device=str(env.device))
+
+
+def train(cfg: dict[str, Any]) -> Path:
+    """Train (or resume) the task of ``cfg``; returns the run directory.
+
+    A new run writes ``config.yaml`` (the resolved configuration), TensorBoard events and
+    ``model_<it>.pt`` every ``agent.save_interval`` iterations and at the end. ``resume`` continues
+    the same directory from its latest checkpoint up to ``agent.max_iterations`` in total; Ctrl-C
+    saves a checkpoint of the iteration in progress before exiting.
+    """
+    os.environ.setdefault("GIT_PYTHON_REFRESH", "quiet")
+    resume_dir = cfg["run"].pop("resume_dir", None)
+    run_dir = Path(resume_dir) if resume_dir else new_run_dir(cfg)
+    seed = int(cfg["agent"].get("seed", 0))
+    seed_everything(seed + (len(checkpoints(run_dir)) if resume_dir else 0))
+    with open(run_dir / "config.yaml", "w") as f:
+        yaml.safe_dump(cfg, f, sort_keys=False)
+    print(f"[umv_lab] run directory: {run_dir}", flush=True)
+    env = make_env(cfg)
+    runner = make_runner(env, cfg, run_dir)
+    start = 0
+    if resume_dir:
+        found = checkpoints(run_dir)
+        if found:
+            runner.load(str(found[-1]), map_location=str(env.device))
+            start = runner.current_learning_iteration + 1
+            runner.current_learning_iteration = start
+            env.common_step_counter = start * env.num_steps_per_env
+            print(f"[umv_lab] resumed from {found[-1].name}: iteration {start}", flush=True)
+    remaining = int(cfg["agent"]["max_iterations"]) - start
+    if remaining <= 0:
+        print(f"[umv_lab] nothing to do: {start} of {cfg['agent']['max_iterations']} iterations done", flush=True)
+        return run_dir
+    try:
+        runner.learn(remaining, init_at_random_ep_len=start == 0)
+    except KeyboardInterrupt:
+        it = runner.current_learning_iteration
+        runner.save(str(run_dir / f"model_{it}.pt"))
+        print(f"\n[umv_lab] interrupted: saved model_{it}.pt; resume with: umv train resume={run_dir}", flush=True)
+        raise SystemExit(130) from None
+    return run_dir

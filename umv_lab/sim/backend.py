@@ -1,0 +1,54 @@
+"""Warp start-up: device resolution, kernel cache and log level, done once per process."""
+
+from __future__ import annotations
+
+import os
+
+import torch
+
+from umv_lab.managers.errors import ConfigError
+
+_configured = False
+
+
+class DeviceError(ConfigError):
+    """Raised for a device string that this machine cannot run."""
+
+
+def configure_warp() -> None:
+    """Initialise Warp quietly with a persistent kernel cache.
+
+    The cache lives in ``$WARP_CACHE_PATH`` if set, else Warp's default (``~/.cache/warp``): the
+    solver's kernels compile once (about a minute on two cores) and load in seconds afterwards.
+    """
+    global _configured
+    if _configured:
+        return
+    import warp as wp
+
+    wp.config.log_level = 30  # warnings and errors only; "module loaded" lines are noise
+    wp.config.enable_backward = False  # no differentiable simulation here: halves compile time
+    cache = os.environ.get("WARP_CACHE_PATH")
+    if cache:
+        wp.config.kernel_cache_dir = cache
+    wp.init()
+    _configured = True
+
+
+def resolve_device(device: str) -> str:
+    """Validate a device string (``cpu``, ``cuda``, ``cuda:N``) and return its canonical form."""
+    configure_warp()
+    import warp as wp
+
+    if device == "cpu":
+        return "cpu"
+    if device.startswith("cuda"):
+        if not torch.cuda.is_available() or not wp.is_cuda_available():
+            raise DeviceError(f"device '{device}' requested but no CUDA GPU is available; use sim.device=cpu")
+        index = int(device.split(":")[1]) if ":" in device else torch.cuda.current_device()
+        if index >= torch.cuda.device_count():
+            raise DeviceError(
+                f"device '{device}' does not exist; this machine has cuda:0..cuda:{torch.cuda.device_count() - 1}"
+            )
+        return f"cuda:{index}"
+    raise DeviceError(f"unknown device '{device}'; valid: cpu, cuda, cuda:<index>")
