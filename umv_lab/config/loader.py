@@ -7,6 +7,7 @@ adds a new key, ``~a.b`` removes one. Values are parsed as YAML (``1e-3``, ``[1,
 
 from __future__ import annotations
 
+import contextlib
 import copy
 from dataclasses import asdict, fields
 from pathlib import Path
@@ -88,6 +89,9 @@ def _split(override: str) -> tuple[str, str, Any]:
         value = yaml.safe_load(raw) if raw != "" else None
     except yaml.YAMLError as e:
         raise ConfigError(f"bad value in '{override}': {e.__class__.__name__}") from None
+    if isinstance(value, str):  # YAML 1.1 reads "3e-4" as a string; users mean a number
+        with contextlib.suppress(ValueError):
+            value = float(value)
     return op, key, value
 
 

@@ -446,9 +446,12 @@ def _build() -> RobotParams:
     front_axle = (wheelbase, 0.0, r)
     steer_z = 0.42  # m: steering joint origin at the top of the head tube (assumed)
     steer = (wheelbase + trail - steer_z * cot, 0.0, steer_z)  # on the steering axis
-    neck_pivot = (0.40, 0.0, 0.44)  # m: neck (and Yoll) pivot on top of the frame behind the head tube
-    head_pivot = (0.16, 0.0, 0.60)  # m: head joint; neck folded back 33.7 deg above horizontal at q_n = 0
-    head_center = (0.28, 0.0, 0.68)  # m: head box centre; top at 0.80 m (paper: 0.8 m tall crouched)
+    # Neck and head pivots sit under the head's CoM at the default pose, so that q_n = q_h = 0 is a
+    # static equilibrium: with the paper's head/neck action scale of 0.1 rad the policy could not hold
+    # a pose that gravity pulls away from zero (a 13.6 kg head 0.12 m off the pivot sagged 0.2 rad).
+    neck_pivot = (0.30, 0.0, 0.44)  # m: neck (and Yoll) pivot on top of the frame, mid-wheelbase
+    head_pivot = (0.30, 0.0, 0.60)  # m: head joint; the neck stands upright at q_n = 0
+    head_center = (0.309, 0.0, 0.68)  # m: head box centre (head CoM x = 0.30); top at 0.80 m (paper: 0.8 m)
     head_size = (0.38, 0.26, 0.24)  # m: head envelope (houses 4 actuators, battery, computer; assumed)
     hx, _, hz = head_center
 

@@ -2,7 +2,11 @@
 
 from __future__ import annotations
 
+import contextlib
 import os
+import sys
+import tempfile
+from collections.abc import Iterator
 
 import torch
 
@@ -31,12 +35,35 @@ def configure_warp() -> None:
     cache = os.environ.get("WARP_CACHE_PATH")
     if cache:
         wp.config.kernel_cache_dir = cache
-    wp.init()
+    with _drop_native_stderr("Could not find or load the NVIDIA CUDA driver"):
+        wp.init()
     _configured = True
+
+
+@contextlib.contextmanager
+def _drop_native_stderr(pattern: str) -> Iterator[None]:
+    """Swallow lines containing ``pattern`` that native code writes to stderr (Warp's missing-driver note
+    on CPU-only machines); every other line is passed through."""
+    sys.stderr.flush()
+    saved = os.dup(2)
+    with tempfile.TemporaryFile(mode="w+b") as tmp:
+        os.dup2(tmp.fileno(), 2)
+        try:
+            yield
+        finally:
+            sys.stderr.flush()
+            os.dup2(saved, 2)
+            os.close(saved)
+            tmp.seek(0)
+            for line in tmp.read().decode(errors="replace").splitlines(keepends=True):
+                if pattern not in line:
+                    sys.stderr.write(line)
 
 
 def resolve_device(device: str) -> str:
     """Validate a device string (``cpu``, ``cuda``, ``cuda:N``) and return its canonical form."""
+    if device != "cpu" and not device.startswith("cuda"):
+        raise DeviceError(f"unknown device '{device}'; valid: cpu, cuda, cuda:<index>")
     configure_warp()
     import warp as wp
 

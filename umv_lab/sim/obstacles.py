@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from collections.abc import Callable
+
 import newton
 import torch
 import warp as wp
@@ -18,11 +20,12 @@ class Obstacles:
     arbitrary points (height maps) come from :meth:`height_at`, analytically from these boxes.
     """
 
-    def __init__(self, model: newton.Model, solver: object, layout: RobotLayout, num_envs: int, device: str) -> None:
+    def __init__(
+        self, model: newton.Model, notify: Callable[[int], None], layout: RobotLayout, num_envs: int, device: str
+    ) -> None:
         self.count = len(layout.obstacle_shape_local)
         self.num_envs = num_envs
-        self._solver = solver
-        self._device = device
+        self._notify = notify
         dev = torch.device(device)
         worlds = torch.arange(num_envs, device=dev).unsqueeze(1) * layout.shapes_per_world
         local = torch.as_tensor(layout.obstacle_shape_local, device=dev).unsqueeze(0)
@@ -60,8 +63,7 @@ class Obstacles:
         quat = quat_from_euler_xyz(zeros, zeros, self.yaw)
         self._transform[self.shape_ids] = torch.cat((self.center, quat), dim=-1).reshape(-1, 7)
         self._scale[self.shape_ids] = self.half_extents.reshape(-1, 3)
-        with wp.ScopedDevice(self._device):
-            self._solver.notify_model_changed(newton.ModelFlags.SHAPE_PROPERTIES)
+        self._notify(newton.ModelFlags.SHAPE_PROPERTIES)
 
     def buried(self) -> tuple[torch.Tensor, torch.Tensor]:
         """Centres and half extents ``(N, K, 3)`` that put every box below the ground, apart."""

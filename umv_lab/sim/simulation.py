@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import time
+from collections.abc import Callable
 
 import newton
 import torch
@@ -73,7 +74,7 @@ class Simulation:
                 device=self.device,
             )
             self.robot = RobotData(self.state_0, self.layout, cfg.num_envs, self.device)
-            self.obstacles = Obstacles(self.model, self.solver, self.layout, cfg.num_envs, self.device)
+            self.obstacles = Obstacles(self.model, self.notify, self.layout, cfg.num_envs, self.device)
             self._default_joint_q = wp.to_torch(self.model.joint_q).view(cfg.num_envs, -1).clone()
             # solver.reset takes a mask over worlds plus the global world; eval_fk one per articulation
             self._world_mask = torch.zeros(cfg.num_envs + 1, dtype=torch.bool, device=self.torch_device)
@@ -82,6 +83,7 @@ class Simulation:
             self._reset_mask_wp = wp.from_torch(self._reset_mask, dtype=wp.bool)
             newton.eval_fk(self.model, self.state_0.joint_q, self.state_0.joint_qd, self.state_0)
             self.graph = None
+            self._graphs: dict[object, object] = {}  # captured notify/reset launches, replayed cheaply
             self._substeps()  # warm-up: compiles or loads kernels before capture
             if cfg.use_graph:
                 self._say("capturing the substep graph")
@@ -168,12 +170,29 @@ class Simulation:
         qd.copy_(torch.where(m, qd_new, qd))
         self.actuator.clear(env_mask)
         self._reset_mask.copy_(env_mask)
-        with wp.ScopedDevice(self.device):
-            self.solver.reset(self.state_0, world_mask=self._world_mask_wp, flags=newton.StateFlags.NONE)
-            newton.eval_fk(
-                self.model, self.state_0.joint_q, self.state_0.joint_qd, self.state_0, mask=self._reset_mask_wp
-            )
+        self._launch_captured("reset", self._reset_solver_and_kinematics)
         self.robot.refresh()
+
+    def _reset_solver_and_kinematics(self) -> None:
+        self.solver.reset(self.state_0, world_mask=self._world_mask_wp, flags=newton.StateFlags.NONE)
+        newton.eval_fk(self.model, self.state_0.joint_q, self.state_0.joint_qd, self.state_0, mask=self._reset_mask_wp)
+
+    def _launch_captured(self, key: object, fn: Callable[[], None]) -> None:
+        """Run ``fn`` (idempotent Warp launches reading device arrays) through a graph captured on first use.
+
+        Resets and model-change notifications run every policy step for the (masked) environments being
+        reset; replaying them as graphs removes their Python launch overhead.
+        """
+        with wp.ScopedDevice(self.device):
+            graph = self._graphs.get(key)
+            if graph is not None:
+                wp.capture_launch(graph)
+                return
+            fn()  # eager once: loads the kernels (capture cannot compile) and does this call's work
+            if self.cfg.use_graph:
+                with wp.ScopedCapture(device=self.device) as capture:
+                    fn()
+                self._graphs[key] = capture.graph
 
     def reset_all_to_default(self) -> None:
         """Place every robot in its default pose at rest, wheels on the ground."""
@@ -189,5 +208,4 @@ class Simulation:
 
     def notify(self, flags: int) -> None:
         """Tell the solver that model arrays changed (``newton.ModelFlags``)."""
-        with wp.ScopedDevice(self.device):
-            self.solver.notify_model_changed(flags)
+        self._launch_captured(("notify", int(flags)), lambda: self.solver.notify_model_changed(flags))

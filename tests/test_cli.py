@@ -1,0 +1,64 @@
+"""User errors: one line naming what is valid, exit code 2, no traceback."""
+
+from __future__ import annotations
+
+import subprocess
+import sys
+
+import pytest
+
+from umv_lab.config.loader import apply_overrides, compose_task, load_run_config
+from umv_lab.managers.errors import ConfigError
+
+
+def _umv(*args: str) -> subprocess.CompletedProcess:
+    return subprocess.run(
+        [sys.executable, "-m", "umv_lab.cli.main", *args], capture_output=True, text=True, timeout=120
+    )
+
+
+@pytest.mark.parametrize(
+    ("args", "expect"),
+    [
+        (["train", "task=drvie"], "unknown task 'drvie' (did you mean 'drive'?); valid: drive"),
+        (["train", "task=drive", "env.num_env=3"], "unknown key 'env.num_env' (did you mean 'num_envs'?)"),
+        (["train", "task=drive", "sim.device=gpu"], "unknown device 'gpu'; valid: cpu, cuda"),
+        (["train", "resume=/nonexistent/run"], "is not a run directory"),
+        (["eval", "checkpoint=/nonexistent/model_3.pt"], "does not exist"),
+        (["trian"], "unknown command 'trian' (did you mean 'train'?)"),
+    ],
+)
+def test_user_errors_are_one_line(args, expect):
+    out = _umv(*args)
+    assert out.returncode == 2, out.stderr
+    assert expect in out.stderr
+    assert "Traceback" not in out.stderr and len(out.stderr.strip().splitlines()) == 1
+
+
+def test_list_shows_drive():
+    out = _umv("list")
+    assert out.returncode == 0 and "drive" in out.stdout
+
+
+def test_overrides_set_add_and_remove_keys():
+    cfg = compose_task("drive")
+    apply_overrides(
+        cfg,
+        [
+            "agent.algorithm.learning_rate=3e-4",
+            "+run.note=hello",
+            "~env.events.push",
+            "env.commands.twist.params.lin_vel_x=[0.5, 1.5]",
+        ],
+    )
+    assert cfg["agent"]["algorithm"]["learning_rate"] == 3e-4 and cfg["run"]["note"] == "hello"
+    assert "push" not in cfg["env"]["events"]
+    assert cfg["env"]["commands"]["twist"]["params"]["lin_vel_x"] == [0.5, 1.5]
+    with pytest.raises(ConfigError, match=r"use \+env.bogus"):
+        apply_overrides(cfg, ["env.bogus=1"])
+
+
+def test_curriculum_group_selects_a_file():
+    assert load_run_config(["task=drive", "curriculum=none"])["env"]["curriculum"] == {}
+    with pytest.raises(ConfigError, match="valid: drive, none"):
+        load_run_config(["task=drive", "curriculum=nope"])

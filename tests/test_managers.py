@@ -1,0 +1,168 @@
+"""Managers on a stand-in environment: config validation, weighting, noise, terminations, events."""
+
+from __future__ import annotations
+
+import pytest
+import torch
+
+from umv_lab.managers.errors import ConfigError
+from umv_lab.managers.event_manager import EventManager
+from umv_lab.managers.observation_manager import ObservationManager
+from umv_lab.managers.registry import register
+from umv_lab.managers.reward_manager import RewardManager
+from umv_lab.managers.termination_manager import TerminationManager
+
+
+class StandIn:
+    """The few attributes managers read, with a controllable signal ``x``."""
+
+    def __init__(self, n: int = 6) -> None:
+        self.num_envs = n
+        self.device = torch.device("cpu")
+        self.max_episode_length_s = 2.0
+        self.max_episode_length = 100
+        self.episode_length_buf = torch.zeros(n, dtype=torch.long)
+        self.x = torch.arange(n, dtype=torch.float32)
+        self.events_seen = torch.zeros(n)
+
+
+@register("observation", "test_signal")
+def _signal(env, gain: float = 1.0) -> torch.Tensor:
+    return (env.x * gain).unsqueeze(1)
+
+
+@register("reward", "test_signal")
+def _reward(env, gain: float = 1.0) -> torch.Tensor:
+    return env.x * gain
+
+
+@register("termination", "test_above")
+def _above(env, threshold: float) -> torch.Tensor:
+    return env.x > threshold
+
+
+@register("termination", "test_time_out")
+def _timeout(env) -> torch.Tensor:
+    return env.episode_length_buf >= env.max_episode_length
+
+
+@register("event", "test_count")
+def _count(env, env_mask: torch.Tensor) -> None:
+    env.events_seen += env_mask.float()
+
+
+@pytest.mark.parametrize(
+    ("cfg", "message"),
+    [
+        ({"a": {"func": "test_signall"}}, "unknown reward term 'test_signall' (did you mean 'test_signal'?)"),
+        ({"a": {"func": "test_signal", "weight": 1.0, "params": {"gian": 2.0}}}, "unknown parameter 'gian'"),
+        ({"a": {"func": "test_signal", "weight": 1.0, "params": {"gain": "big"}}}, "parameter 'gain' must be float"),
+        ({"a": {"func": "test_signal", "wieght": 1.0}}, "unknown key 'wieght' (did you mean 'weight'?)"),
+        ({"a": {"func": "test_signal"}}, "'weight' must be a number"),
+        ({"a": {"weight": 1.0}}, "missing 'func'"),
+    ],
+)
+def test_reward_config_errors_name_what_is_valid(cfg, message):
+    with pytest.raises(ConfigError) as e:
+        RewardManager(StandIn(), cfg)
+    assert message in str(e.value)
+    assert "valid" in str(e.value) or "missing" in str(e.value) or "must be" in str(e.value)
+
+
+def test_missing_parameter_is_reported():
+    with pytest.raises(ConfigError, match="missing parameter 'threshold'"):
+        TerminationManager(StandIn(), {"t": {"func": "test_above"}})
+
+
+def test_reward_is_weighted_sum_times_dt_with_episode_sums():
+    env = StandIn()
+    rm = RewardManager(
+        env,
+        {
+            "a": {"func": "test_signal", "weight": 2.0},
+            "b": {"func": "test_signal", "weight": -0.5, "params": {"gain": 3.0}},
+        },
+    )
+    r = rm.compute(dt=0.02)
+    assert torch.allclose(r, env.x * (2.0 - 1.5) * 0.02)
+    rm.compute(dt=0.02)
+    mask = torch.tensor([True, False, True, False, False, False])
+    logs = rm.reset(mask)
+    # envs 0 and 2 finished: episode sums 2 * x * 2 * 0.02, divided by the 2 s episode length
+    expected_a = ((env.x[mask] * 2.0 * 0.02 * 2).mean() / 2.0).item()
+    assert logs["Episode_Reward/a"].item() == pytest.approx(expected_a)
+    assert rm.episode_sums["a"][mask].eq(0).all() and rm.episode_sums["a"][~mask].gt(0).any()
+    rm.set_weight("b", 0.0)
+    assert torch.allclose(rm.compute(0.02), env.x * 2.0 * 0.02)
+
+
+def test_actor_noise_is_absent_from_the_critic_copy():
+    env = StandIn(n=2000)
+    cfg = {
+        "actor": {
+            "enable_noise": True,
+            "terms": {
+                "s": {
+                    "func": "test_signal",
+                    "noise": {"type": "uniform", "low": -0.1, "high": 0.1},
+                    "clip": [0.0, 1500.0],
+                    "scale": 2.0,
+                }
+            },
+        },
+        "critic": {"include": ["actor"], "terms": {"extra": {"func": "test_signal", "params": {"gain": -1.0}}}},
+    }
+    om = ObservationManager(env, cfg)
+    obs = om.compute()
+    clean = (env.x.clamp(0, 1500) * 2).unsqueeze(1)
+    assert obs["critic"].shape == (2000, 2)
+    assert torch.equal(obs["critic"][:, :1], clean), "the critic must see noise-free values"
+    noise = obs["actor"] - (env.x + 0).unsqueeze(1).clamp(0, 1500) * 2
+    assert 0 < noise.abs().max() <= 0.2 + 1e-5 and noise.std() > 0.05
+    assert [t["dim"] for t in om.layout("critic")] == [1, 1]
+
+
+def test_bad_noise_spec_is_rejected():
+    env = StandIn()
+    with pytest.raises(ConfigError, match="gaussian noise needs exactly"):
+        ObservationManager(
+            env, {"actor": {"terms": {"s": {"func": "test_signal", "noise": {"type": "gaussian", "std": 0.1}}}}}
+        )
+
+
+def test_time_outs_are_kept_apart_from_terminations():
+    env = StandIn()
+    tm = TerminationManager(
+        env,
+        {
+            "fail": {"func": "test_above", "params": {"threshold": 3.5}},
+            "time_out": {"func": "test_time_out", "time_out": True},
+            "later": {"func": "test_above", "params": {"threshold": 0.5}, "enabled": False},
+        },
+    )
+    env.episode_length_buf[:] = torch.tensor([100, 0, 100, 0, 100, 0])
+    dones = tm.compute()
+    assert dones.tolist() == [True, False, True, False, True, True]
+    assert tm.terminated.tolist() == [False, False, False, False, True, True]
+    assert tm.time_outs.tolist() == [True, False, True, False, False, False]  # a failure is not a time-out
+    tm.set_enabled("later", True)
+    assert tm.compute().tolist() == [True, True, True, True, True, True]
+    logs = tm.reset(torch.ones(6, dtype=torch.bool))
+    assert logs["Episode_Termination/fail"].item() == pytest.approx(2 / 6)
+
+
+def test_interval_events_fire_per_environment_timer():
+    env = StandIn(n=200)
+    em = EventManager(
+        env,
+        {
+            "tick": {"func": "test_count", "mode": "interval", "interval_s": [0.5, 1.0]},
+            "once": {"func": "test_count", "mode": "startup"},
+        },
+    )
+    for _ in range(100):  # 2 s at 0.02 s
+        em.apply("interval", torch.zeros(200, dtype=torch.bool), 0.02)
+    assert env.events_seen.min() >= 2 and env.events_seen.max() <= 4
+    assert env.events_seen.std() > 0, "timers must be drawn per environment"
+    with pytest.raises(ConfigError, match="mode must be one of"):
+        EventManager(env, {"x": {"func": "test_count", "mode": "sometimes"}})

@@ -1,0 +1,51 @@
+"""Smoke-train every registered task for 2 PPO iterations on the CPU, and resume one of them."""
+
+from __future__ import annotations
+
+import math
+
+import pytest
+import yaml
+
+from umv_lab.config.loader import available_tasks, compose_task, load_run_config
+from umv_lab.rl.checkpoints import checkpoints
+from umv_lab.rl.train import train
+
+
+def _scalars(run_dir) -> dict[str, list[tuple[int, float]]]:
+    from tensorboard.backend.event_processing.event_accumulator import EventAccumulator
+
+    acc = EventAccumulator(str(run_dir))
+    acc.Reload()
+    return {tag: [(e.step, e.value) for e in acc.Scalars(tag)] for tag in acc.Tags()["scalars"]}
+
+
+def _small(task: str, logdir, iterations: int) -> dict:
+    cfg = compose_task(task)
+    cfg["env"]["num_envs"] = 16
+    cfg["agent"]["max_iterations"] = iterations
+    cfg["agent"]["num_steps_per_env"] = 8
+    cfg["run"]["logdir"] = str(logdir)
+    return cfg
+
+
+@pytest.mark.parametrize("task", available_tasks())
+def test_every_task_smoke_trains(task, tmp_path):
+    run_dir = train(_small(task, tmp_path, iterations=2))
+    assert [p.name for p in checkpoints(run_dir)][-1] == "model_1.pt"
+    scalars = _scalars(run_dir)
+    losses = {k: v for k, v in scalars.items() if k.startswith("Loss/")}
+    assert {"Loss/value", "Loss/surrogate"} <= set(losses)
+    for tag, values in losses.items():
+        assert len(values) == 2 and all(math.isfinite(v) for _, v in values), tag
+    saved = yaml.safe_load((run_dir / "config.yaml").read_text())
+    assert saved["task"] == task and saved["env"]["num_envs"] == 16
+
+
+def test_resume_continues_the_same_run(tmp_path):
+    run_dir = train(_small("drive", tmp_path, iterations=2))
+    cfg = load_run_config([f"resume={run_dir}", "agent.max_iterations=4"])
+    assert train(cfg) == run_dir
+    assert [p.name for p in checkpoints(run_dir)][-1] == "model_3.pt"
+    steps = sorted({s for s, _ in _scalars(run_dir)["Loss/value"]})
+    assert steps == [0, 1, 2, 3], "the resumed run continues at iteration 2, not from 0"
