@@ -2,18 +2,18 @@
 
 Overrides follow Hydra's syntax: ``task=drive`` and ``curriculum=<name>`` pick config-group files,
 ``a.b=value`` sets an existing key (a misspelt key is an error naming the valid ones), ``+a.b=value``
-adds a new key, ``~a.b`` removes one. Values are parsed as YAML (``1e-3``, ``[1, 2]``, ``true``).
+adds a new key, ``~a.b`` removes one. Values are parsed by OmegaConf like Hydra's (``1e-3``, ``[1, 2]``, ``true``).
 """
 
 from __future__ import annotations
 
-import contextlib
 import copy
 from dataclasses import asdict, fields
 from pathlib import Path
 from typing import Any
 
 import yaml
+from omegaconf import OmegaConf
 
 from umv_lab.config.paths import CURRICULA_DIR, LOGS_DIR, TASKS_DIR
 from umv_lab.managers.errors import ConfigError, did_you_mean
@@ -85,13 +85,10 @@ def _split(override: str) -> tuple[str, str, Any]:
     key, raw = override.split("=", 1)
     op = "+" if key.startswith("+") else "="
     key = key.lstrip("+")
-    try:
-        value = yaml.safe_load(raw) if raw != "" else None
-    except yaml.YAMLError as e:
+    try:  # OmegaConf's YAML grammar, as Hydra parses override values ("3e-4" is a float)
+        value = OmegaConf.to_container(OmegaConf.from_dotlist([f"v={raw}"]))["v"]
+    except Exception as e:
         raise ConfigError(f"bad value in '{override}': {e.__class__.__name__}") from None
-    if isinstance(value, str):  # YAML 1.1 reads "3e-4" as a string; users mean a number
-        with contextlib.suppress(ValueError):
-            value = float(value)
     return op, key, value
 
 

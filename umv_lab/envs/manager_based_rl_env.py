@@ -49,6 +49,7 @@ class ManagerBasedRlEnv:
         self.termination_manager = TerminationManager(self, cfg.get("terminations") or {})
         self.reward_manager = RewardManager(self, cfg.get("rewards") or {})
         self.curriculum_manager = CurriculumManager(self, cfg.get("curriculum") or {})
+        self._step_graph = None
         everyone = torch.ones(self.num_envs, dtype=torch.bool, device=self.device)
         self.event_manager.apply("startup", everyone)
         self._reset(everyone)
@@ -56,6 +57,10 @@ class ManagerBasedRlEnv:
         self.obs = self.observation_manager.compute()
         if log:
             print(self.summary(), flush=True)
+        if self.device.type == "cuda" and cfg.get("cuda_graph", True):
+            from umv_lab.envs.step_graph import StepGraph
+
+            self._step_graph = StepGraph(self)
 
     # ------------------------------------------------------------------------------------- helpers
     @property
@@ -81,33 +86,50 @@ class ManagerBasedRlEnv:
 
     # ---------------------------------------------------------------------------------------- step
     def step(self, action: torch.Tensor) -> tuple[dict[str, torch.Tensor], torch.Tensor, torch.Tensor, dict]:
-        """Apply ``action (N, A)``; returns observations, reward, dones and extras."""
-        self.action_manager.process(action.to(self.device))
+        """Apply ``action (N, A)``; returns observations, reward, dones and extras.
+
+        On CUDA the two device phases of the step replay as CUDA graphs (see ``envs/step_graph.py``);
+        the curriculum, which makes Python decisions, runs eagerly between them.
+        """
+        if self._step_graph is not None:
+            return self._step_graph.step(action)
+        self._physics_phase(action.to(self.device))
+        self.common_step_counter += 1
+        self.curriculum_manager.compute(self._dones)
+        self._reset_phase()
+        return self.obs, self._reward, self._dones, self._extras(self._reset_logs)
+
+    def _physics_phase(self, action: torch.Tensor) -> None:
+        """Actions, physics, terminations and rewards (device work only: capturable)."""
+        self.action_manager.process(action)
         self.sim.step()
         self.episode_length_buf += 1
-        self.common_step_counter += 1
         nonfinite = self.sim.nonfinite_envs()
-        dones = self.termination_manager.compute() | nonfinite
-        terminated = self.termination_manager.terminated | nonfinite
-        time_outs = self.termination_manager.time_outs & ~nonfinite
+        self._dones = self.termination_manager.compute() | nonfinite
+        self._terminated = self.termination_manager.terminated | nonfinite
+        self._time_outs = self.termination_manager.time_outs & ~nonfinite
         reward = self.reward_manager.compute(self.step_dt)
-        reward = torch.where(nonfinite, torch.zeros_like(reward), torch.nan_to_num(reward))
+        self._reward = torch.where(nonfinite, torch.zeros_like(reward), torch.nan_to_num(reward))
         self.nonfinite_count += nonfinite.sum()
-        self.extras = {"log": {}}
-        self.curriculum_manager.compute(dones)
-        self._reset(dones)
-        self.event_manager.apply("interval", dones, self.step_dt)
+
+    def _reset_phase(self) -> None:
+        """Resets of finished episodes, interval events, commands, observations (capturable)."""
+        self._reset_logs = self._reset(self._dones)
+        self.event_manager.apply("interval", self._dones, self.step_dt)
         self.command_manager.update(self.step_dt)
         self.obs = self.observation_manager.compute()
-        self.extras["time_outs"] = time_outs
-        self.extras["terminated"] = terminated
-        self.extras["log"]["Diagnostics/nonfinite_resets"] = self.nonfinite_count.float()
-        return self.obs, reward, dones, self.extras
 
-    def _reset(self, env_mask: torch.Tensor) -> None:
-        """Reset the environments in ``env_mask`` (their logs land in ``extras['log']``)."""
-        logs: dict[str, Any] = {}
-        for m in (self.reward_manager, self.termination_manager, self.curriculum_manager):
+    def _extras(self, reset_logs: dict[str, Any]) -> dict[str, Any]:
+        log = dict(reset_logs)
+        log.update(self.curriculum_manager.logs())
+        log["Diagnostics/nonfinite_resets"] = self.nonfinite_count.float()
+        self.extras = {"log": log, "time_outs": self._time_outs, "terminated": self._terminated}
+        return self.extras
+
+    def _reset(self, env_mask: torch.Tensor) -> dict[str, torch.Tensor]:
+        """Reset the environments in ``env_mask``; returns the managers' episode logs."""
+        logs: dict[str, torch.Tensor] = {}
+        for m in (self.reward_manager, self.termination_manager):
             logs.update(m.reset(env_mask))
         self.event_manager.apply("reset", env_mask)
         logs.update(self.command_manager.reset(env_mask))
@@ -115,7 +137,7 @@ class ManagerBasedRlEnv:
         if hasattr(self, "observation_manager"):
             self.observation_manager.reset(env_mask)
         self.episode_length_buf.masked_fill_(env_mask, 0)
-        self.extras.setdefault("log", {}).update(logs)
+        return logs
 
     def reset(self) -> dict[str, torch.Tensor]:
         """Reset every environment and return the observations."""
@@ -123,3 +145,9 @@ class ManagerBasedRlEnv:
         self._reset(everyone)
         self.obs = self.observation_manager.compute()
         return self.obs
+
+    def invalidate_step_graph(self) -> None:
+        """Note that a Python-side setting changed (a reward weight, an enabled term, a parameter), so a
+        captured step must be captured again before its next replay."""
+        if self._step_graph is not None:
+            self._step_graph.invalidate()

@@ -31,7 +31,8 @@ class CurriculumManager:
             elif out is not None:
                 self._logs[f"Curriculum/{t.name}"] = out
 
-    def reset(self, env_mask: torch.Tensor) -> dict[str, Any]:
+    def logs(self) -> dict[str, Any]:
+        """The latest value of every curriculum term."""
         return dict(self._logs)
 
     def summary(self) -> str:

@@ -35,7 +35,9 @@ class RewardManager:
     def set_weight(self, name: str, weight: float) -> None:
         if name not in self.weights:
             raise KeyError(f"unknown reward term '{name}'; valid: {', '.join(self.names)}")
-        self.weights[name] = float(weight)
+        if self.weights[name] != float(weight):
+            self.weights[name] = float(weight)
+            _invalidate(self.env)
 
     def compute(self, dt: float) -> torch.Tensor:
         """This step's reward ``(N,)``; also accumulates each term's episode sum."""
@@ -64,3 +66,10 @@ class RewardManager:
     def summary(self) -> str:
         rows = [(t.name, t.func_name, f"{self.weights[t.name]:g}") for t in self.terms]
         return format_table("rewards", ("term", "func", "weight"), rows)
+
+
+def _invalidate(env: Any) -> None:
+    """Weights are Python numbers baked into a captured step: ask for a new capture."""
+    hook = getattr(env, "invalidate_step_graph", None)
+    if hook is not None:
+        hook()

@@ -6,6 +6,7 @@ from typing import Any
 
 import torch
 
+from umv_lab.managers.reward_manager import _invalidate
 from umv_lab.managers.term import LastEpisodeStat, format_table, parse_terms
 
 
@@ -31,7 +32,16 @@ class TerminationManager:
     def set_enabled(self, name: str, enabled: bool) -> None:
         if name not in self.enabled:
             raise KeyError(f"unknown termination term '{name}'; valid: {', '.join(self.names)}")
-        self.enabled[name] = bool(enabled)
+        if self.enabled[name] != bool(enabled):
+            self.enabled[name] = bool(enabled)
+            _invalidate(self.env)
+
+    def set_param(self, name: str, key: str, value: Any) -> None:
+        """Change a parameter of function term ``name`` (threshold curricula)."""
+        params = self.term(name).params
+        if params.get(key) != value:
+            params[key] = value
+            _invalidate(self.env)
 
     def term(self, name: str) -> Any:
         for t in self.terms:

@@ -44,6 +44,6 @@ def termination_param_ramp(
     it = env.learning_iteration
     frac = min(max((it - from_iteration) / max(to_iteration - from_iteration, 1), 0.0), 1.0)
     value = start + frac * (end - start)
-    tm.term(term).params[param] = value
+    tm.set_param(term, param, value)
     tm.set_enabled(term, it >= from_iteration)
     return value

@@ -59,7 +59,7 @@ class PhysicsRandomizer:
         self._mass.copy_(_where(env_mask, mass, self._mass))
         self._inv_mass.copy_(_where(env_mask, inv_mass, self._inv_mass))
         self._inertia.copy_(_where(env_mask, inertia, self._inertia))
-        self._inv_inertia.copy_(_where(env_mask, torch.linalg.inv(inertia), self._inv_inertia))
+        self._inv_inertia.copy_(_where(env_mask, torch.linalg.inv_ex(inertia).inverse, self._inv_inertia))
         self.sim.notify(newton.ModelFlags.BODY_INERTIAL_PROPERTIES)
 
     def set_com_offset(self, env_mask: torch.Tensor, offset: torch.Tensor) -> None:

@@ -31,6 +31,20 @@ class RobotData:
         self.coord_idx = torch.tensor([layout.coord_index[j] for j in layout.joint_names], device=dev)
         self.dof_idx = torch.tensor([layout.dof_index[j] for j in layout.joint_names], device=dev)
         self.gravity_w = torch.tensor([0.0, 0.0, -1.0], device=dev).expand(num_envs, 3)
+        root = layout.root_body
+        # views (always current) and persistent buffers for derived quantities: refresh() writes in place,
+        # so a captured step and eager code read the same tensors
+        self.root_pos = self.body_q[:, root, :3]
+        self.root_quat = self.body_q[:, root, 3:7]
+        self.root_lin_vel_w = self.body_qd[:, root, :3]
+        self.root_ang_vel_w = self.body_qd[:, root, 3:6]
+        self.body_pos = self.body_q[..., :3]
+        self.body_quat = self.body_q[..., 3:7]
+        self.root_lin_vel_b = torch.zeros(num_envs, 3, device=dev)
+        self.root_ang_vel_b = torch.zeros(num_envs, 3, device=dev)
+        self.projected_gravity = torch.zeros(num_envs, 3, device=dev)
+        self.joint_pos = torch.zeros(num_envs, len(layout.joint_names), device=dev)
+        self.joint_vel = torch.zeros_like(self.joint_pos)
         self.refresh()
 
     def joint_index(self, name: str) -> int:
@@ -49,15 +63,8 @@ class RobotData:
 
     def refresh(self) -> None:
         """Recompute derived quantities from the views (call after each physics step or reset)."""
-        root = self.layout.root_body
-        self.root_pos = self.body_q[:, root, :3]
-        self.root_quat = self.body_q[:, root, 3:7]
-        self.root_lin_vel_w = self.body_qd[:, root, :3]
-        self.root_ang_vel_w = self.body_qd[:, root, 3:6]
-        self.root_lin_vel_b = quat_rotate_inverse(self.root_quat, self.root_lin_vel_w)
-        self.root_ang_vel_b = quat_rotate_inverse(self.root_quat, self.root_ang_vel_w)
-        self.projected_gravity = quat_rotate_inverse(self.root_quat, self.gravity_w)
-        self.joint_pos = self.joint_q.index_select(1, self.coord_idx)
-        self.joint_vel = self.joint_qd.index_select(1, self.dof_idx)
-        self.body_pos = self.body_q[..., :3]
-        self.body_quat = self.body_q[..., 3:7]
+        self.root_lin_vel_b.copy_(quat_rotate_inverse(self.root_quat, self.root_lin_vel_w))
+        self.root_ang_vel_b.copy_(quat_rotate_inverse(self.root_quat, self.root_ang_vel_w))
+        self.projected_gravity.copy_(quat_rotate_inverse(self.root_quat, self.gravity_w))
+        torch.index_select(self.joint_q, 1, self.coord_idx, out=self.joint_pos)
+        torch.index_select(self.joint_qd, 1, self.dof_idx, out=self.joint_vel)

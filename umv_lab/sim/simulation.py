@@ -39,6 +39,13 @@ class Simulation:
         self.step_dt = cfg.physics_dt * cfg.decimation
         self._log = log
         self._say(f"building {cfg.num_envs} worlds ({cfg.robot_version} robot, {cfg.head} head) on {self.device}")
+        self.inline_launches = False  # set while an outer (torch) CUDA graph captures a whole env step
+        self.warp_stream = self.torch_stream = None
+        if self.device.startswith("cuda"):
+            # One stream for Warp and torch: their work is ordered without syncs and capturable together.
+            self.warp_stream = wp.get_stream(self.device)
+            self.torch_stream = wp.stream_to_torch(self.warp_stream)
+            torch.cuda.set_stream(self.torch_stream)
         with wp.ScopedDevice(self.device):
             self.model, self.layout = build_scene(cfg, self.device)
             self.solver = newton.solvers.SolverMuJoCo(
@@ -120,7 +127,7 @@ class Simulation:
     def step(self) -> None:
         """Advance every world by one policy step (``decimation`` physics substeps)."""
         with wp.ScopedDevice(self.device):
-            if self.graph is not None:
+            if self.graph is not None and not self.inline_launches:
                 wp.capture_launch(self.graph)
             else:
                 self._substeps()
@@ -184,6 +191,9 @@ class Simulation:
         reset; replaying them as graphs removes their Python launch overhead.
         """
         with wp.ScopedDevice(self.device):
+            if self.inline_launches:
+                fn()
+                return
             graph = self._graphs.get(key)
             if graph is not None:
                 wp.capture_launch(graph)
