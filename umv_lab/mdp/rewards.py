@@ -8,16 +8,8 @@ import torch
 
 from umv_lab.managers.registry import register
 from umv_lab.mdp import kernels
+from umv_lab.mdp.indexing import actuator_columns, contact_columns, joint_columns
 from umv_lab.robot import params as robot_params
-
-
-def _cols(env: Any, joints: list | tuple) -> list[int]:
-    return [env.robot.joint_index(j) for j in joints]
-
-
-def _action_cols(env: Any, joints: list | tuple) -> list[int]:
-    names = env.sim.actuator.joint_names
-    return [names.index(j) for j in joints]
 
 
 @register("reward")
@@ -44,7 +36,7 @@ def track_yaw_rate_exp(env: Any, command: str = "twist", sigma: float = 1.0) -> 
 def action_rate_l1(env: Any, joints: list) -> torch.Tensor:
     """``sum_j |a_j - a_{j,t-1}|`` over the processed setpoints of ``joints``."""
     am = env.action_manager
-    cols = _action_cols(env, joints)
+    cols = actuator_columns(env, joints)
     return (am.processed[:, cols] - am.prev_processed[:, cols]).abs().sum(1)
 
 
@@ -52,14 +44,14 @@ def action_rate_l1(env: Any, joints: list) -> torch.Tensor:
 def joint_torques_l1(env: Any, joints: list | None = None) -> torch.Tensor:
     """``sum_j |tau_j|`` of the applied torques (all actuated joints if ``joints`` is None)."""
     act = env.sim.actuator
-    cols = _action_cols(env, joints or act.joint_names)
+    cols = actuator_columns(env, joints or act.joint_names)
     return act.tau[:, cols].abs().sum(1)
 
 
 @register("reward")
 def joint_vel_l1(env: Any, joints: list) -> torch.Tensor:
     """``sum_j |qd_j|``."""
-    return env.robot.joint_vel[:, _cols(env, joints)].abs().sum(1)
+    return env.robot.joint_vel[:, joint_columns(env, joints)].abs().sum(1)
 
 
 @register("reward")
@@ -67,8 +59,8 @@ def joint_power_l1(env: Any, joints: list | None = None) -> torch.Tensor:
     """Mechanical power ``sum_j |tau_j * qd_j|``."""
     act = env.sim.actuator
     names = joints or act.joint_names
-    tau = act.tau[:, _action_cols(env, names)]
-    return (tau * env.robot.joint_vel[:, _cols(env, names)]).abs().sum(1)
+    tau = act.tau[:, actuator_columns(env, names)]
+    return (tau * env.robot.joint_vel[:, joint_columns(env, names)]).abs().sum(1)
 
 
 @register("reward")
@@ -120,6 +112,4 @@ def yaw_rate_l1(env: Any) -> torch.Tensor:
 @register("reward")
 def contact_force_above(env: Any, bodies: list, threshold: float = 350.0) -> torch.Tensor:
     """``1`` when any of ``bodies`` saw a contact force above ``threshold`` [N] during the step."""
-    c = env.sim.contacts
-    cols = [c.column(b) for b in bodies]
-    return (c.peak[:, cols] > threshold).any(1).float()
+    return (env.sim.contacts.peak[:, contact_columns(env, bodies)] > threshold).any(1).float()

@@ -7,6 +7,7 @@ from typing import Any
 import torch
 
 from umv_lab.managers.registry import register
+from umv_lab.mdp.indexing import contact_columns
 from umv_lab.robot import params as robot_params
 
 
@@ -35,9 +36,7 @@ def joint_vel_limit(env: Any, joint: str, limit: float | None = None) -> torch.T
 @register("termination")
 def body_contact(env: Any, bodies: list, threshold: float = 1.0) -> torch.Tensor:
     """Any of ``bodies`` touched the ground or an obstacle with more than ``threshold`` [N]."""
-    c = env.sim.contacts
-    cols = [c.column(b) for b in bodies]
-    return (c.peak[:, cols] > threshold).any(1)
+    return (env.sim.contacts.peak[:, contact_columns(env, bodies)] > threshold).any(1)
 
 
 @register("termination")
@@ -56,6 +55,4 @@ def motor_effort_limit(env: Any, ratio: float = 1.0) -> torch.Tensor:
 @register("termination")
 def wheel_contact_force_limit(env: Any, threshold: float = 2000.0) -> torch.Tensor:
     """A wheel hit the ground harder than ``threshold`` [N] (the 'high contact velocity' guard)."""
-    c = env.sim.contacts
-    cols = [c.column(b) for b in ("front_wheel", "rear_wheel")]
-    return (c.peak[:, cols] > threshold).any(1)
+    return (env.sim.contacts.peak[:, contact_columns(env, ("front_wheel", "rear_wheel"))] > threshold).any(1)
