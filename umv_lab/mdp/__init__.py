@@ -8,4 +8,7 @@ from umv_lab.mdp import (  # noqa: F401  (importing registers the terms)
     observations,
     rewards,
     terminations,
+    terrain,
+    terrain_curriculum,
+    waypoint,
 )

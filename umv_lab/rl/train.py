@@ -15,6 +15,7 @@ import yaml
 
 from umv_lab.envs.factory import make_env
 from umv_lab.rl.checkpoints import checkpoints
+from umv_lab.rl.distributed import DistInfo, barrier, broadcast_object, device_for_rank, init_process_group
 
 
 def seed_everything(seed: int) -> None:
@@ -41,14 +42,29 @@ def new_run_dir(cfg: dict[str, Any]) -> Path:
     return path
 
 
-def make_runner(env: Any, cfg: dict[str, Any], log_dir: Path | None) -> Any:
-    """An OnPolicyRunner on the env's device."""
+def make_runner(env: Any, cfg: dict[str, Any], log_dir: Path | None, distributed: bool = False) -> Any:
+    """An OnPolicyRunner on the env's device (a DistributedOnPolicyRunner under torchrun when ``distributed``)."""
     from rsl_rl.runners import OnPolicyRunner
 
+    from umv_lab.rl.distributed import DistributedOnPolicyRunner
+    from umv_lab.rl.logger import DeferredEpisodeLogger
     from umv_lab.rl.vecenv import RslRlVecEnv
 
     vec = RslRlVecEnv(env, cfg)
-    return OnPolicyRunner(vec, runner_cfg(cfg), log_dir=str(log_dir) if log_dir else None, device=str(env.device))
+    runner_class = DistributedOnPolicyRunner if distributed else OnPolicyRunner
+    runner = runner_class(vec, runner_cfg(cfg), log_dir=str(log_dir) if log_dir else None, device=str(env.device))
+    old = runner.logger  # same statistics, one device-to-host transfer per iteration instead of two per step
+    runner.logger = DeferredEpisodeLogger(
+        log_dir=old.log_dir,
+        cfg=old.cfg,
+        env_cfg=old.env_cfg,
+        num_envs=old.num_envs,
+        is_distributed=runner.is_distributed,
+        gpu_world_size=runner.gpu_world_size,
+        gpu_global_rank=runner.gpu_global_rank,
+        device=old.device,
+    )
+    return runner
 
 
 def train(cfg: dict[str, Any]) -> Path:
@@ -58,35 +74,59 @@ def train(cfg: dict[str, Any]) -> Path:
     ``model_<it>.pt`` every ``agent.save_interval`` iterations and at the end. ``resume`` continues
     the same directory from its latest checkpoint up to ``agent.max_iterations`` in total; Ctrl-C
     saves a checkpoint of the iteration in progress before exiting.
+
+    Under torchrun (``WORLD_SIZE`` > 1) every rank simulates ``env.num_envs`` environments (the number
+    is per rank) on its own device (``cuda`` -> ``cuda:<local_rank>``) with seed ``agent.seed + rank``;
+    only rank 0 creates the run directory, writes ``config.yaml``, logs and saves checkpoints; all
+    ranks resume from the checkpoint rank 0 picks (docs/multi_gpu.md).
     """
     os.environ.setdefault("GIT_PYTHON_REFRESH", "quiet")
+    info = DistInfo.from_env()
+    device = device_for_rank(str(cfg["sim"]["device"]), info)
+    created = init_process_group(device, info)
+    try:
+        return _train(cfg, info, device)
+    finally:
+        if created:
+            torch.distributed.destroy_process_group()
+
+
+def _train(cfg: dict[str, Any], info: DistInfo, device: str) -> Path:
     resume_dir = cfg["run"].pop("resume_dir", None)
-    run_dir = Path(resume_dir) if resume_dir else new_run_dir(cfg)
+    run_dir = Path(resume_dir) if resume_dir else (new_run_dir(cfg) if info.is_main else None)
+    run_dir = Path(broadcast_object(str(run_dir) if run_dir else None))  # rank 0's directory on every rank
+    found = broadcast_object(checkpoints(run_dir) if resume_dir else [])  # the checkpoints rank 0 sees
     seed = int(cfg["agent"].get("seed", 0))
-    seed_everything(seed + (len(checkpoints(run_dir)) if resume_dir else 0))
-    with open(run_dir / "config.yaml", "w") as f:
-        yaml.safe_dump(cfg, f, sort_keys=False)
-    print(f"[umv_lab] run directory: {run_dir}", flush=True)
-    env = make_env(cfg)
-    runner = make_runner(env, cfg, run_dir)
+    seed_everything(seed + len(found) + info.rank)
+    if info.is_main:
+        with open(run_dir / "config.yaml", "w") as f:
+            yaml.safe_dump(cfg, f, sort_keys=False)
+        print(f"[umv_lab] run directory: {run_dir}", flush=True)
+    if info.is_distributed:
+        cfg["sim"]["device"] = device
+        print(f"[umv_lab] rank {info.rank}/{info.world_size}: {cfg['env']['num_envs']} envs on {device}", flush=True)
+    env = make_env(cfg, log=info.is_main)
+    runner = make_runner(env, cfg, run_dir if info.is_main else None, distributed=info.is_distributed)
     start = 0
-    if resume_dir:
-        found = checkpoints(run_dir)
-        if found:
-            runner.load(str(found[-1]), map_location=str(env.device))
-            start = runner.current_learning_iteration + 1
-            runner.current_learning_iteration = start
-            env.common_step_counter = start * env.num_steps_per_env
+    if found:
+        runner.load(str(found[-1]), map_location=str(env.device))
+        start = runner.current_learning_iteration + 1
+        runner.current_learning_iteration = start
+        env.common_step_counter = start * env.num_steps_per_env
+        if info.is_main:
             print(f"[umv_lab] resumed from {found[-1].name}: iteration {start}", flush=True)
     remaining = int(cfg["agent"]["max_iterations"]) - start
     if remaining <= 0:
-        print(f"[umv_lab] nothing to do: {start} of {cfg['agent']['max_iterations']} iterations done", flush=True)
+        if info.is_main:
+            print(f"[umv_lab] nothing to do: {start} of {cfg['agent']['max_iterations']} iterations done", flush=True)
         return run_dir
     try:
         runner.learn(remaining, init_at_random_ep_len=start == 0)
     except KeyboardInterrupt:
         it = runner.current_learning_iteration
-        runner.save(str(run_dir / f"model_{it}.pt"))
-        print(f"\n[umv_lab] interrupted: saved model_{it}.pt; resume with: umv train resume={run_dir}", flush=True)
+        if info.is_main:
+            runner.save(str(run_dir / f"model_{it}.pt"))
+            print(f"\n[umv_lab] interrupted: saved model_{it}.pt; resume with: umv train resume={run_dir}", flush=True)
         raise SystemExit(130) from None
+    barrier()  # rank 0 has written its last checkpoint when any rank returns
     return run_dir
