@@ -1,0 +1,75 @@
+"""``umv export <run dir | model_<it>.pt> [out=export/<task>.onnx] [samples=10000] [tol=1e-5] [overrides]``."""
+
+from __future__ import annotations
+
+import contextlib
+import io
+from pathlib import Path
+from typing import Any
+
+from umv_lab.config.paths import EXPORT_DIR
+from umv_lab.managers.errors import ConfigError
+
+OPTIONS = {"checkpoint": None, "out": None, "samples": "10000", "tol": "1e-5"}
+
+
+def export_policy(cfg: dict[str, Any], env: Any, actor: Any, checkpoint: str, out: str | Path) -> Path:
+    """Write the loaded policy with its metadata to the ONNX file ``out``."""
+    from umv_lab.export.metadata import action_scaling, actor_group_dims, build_metadata
+    from umv_lab.export.onnx_export import export_onnx
+
+    scales, offsets = action_scaling(env)
+    obs_dim = sum(actor_group_dims(env, actor).values())
+    metadata = build_metadata(cfg, env, actor, checkpoint)
+    return export_onnx(actor, scales, offsets, obs_dim, out, metadata)
+
+
+def verify_export(path: str | Path, env: Any, actor: Any, num_samples: int = 10_000, tol: float = 1e-5) -> Any:
+    """Parity of the ONNX file with the torch actor (a :class:`ParityResult`)."""
+    from umv_lab.export.metadata import action_scaling, actor_group_dims
+    from umv_lab.export.onnx_export import check_parity
+
+    scales, offsets = action_scaling(env)
+    joints = [j for t in env.action_manager.describe() for j in t["joints"]]
+    return check_parity(
+        path, actor, actor_group_dims(env, actor), scales, offsets, num_samples, tol, joint_names=joints
+    )
+
+
+def _parse(args: list[str]) -> tuple[dict[str, str | None], list[str]]:
+    opts = dict(OPTIONS)
+    rest = []
+    for a in args:
+        key = a.split("=", 1)[0]
+        if "=" in a and key in opts:
+            opts[key] = a.split("=", 1)[1]
+        elif "=" not in a and not a.startswith("~") and opts["checkpoint"] is None:
+            opts["checkpoint"] = a
+        else:
+            rest.append(a)
+    if not opts["checkpoint"]:
+        raise ConfigError("missing checkpoint: umv export <run dir | model_<it>.pt> [out=<file.onnx>]")
+    return opts, rest
+
+
+def run_export(args: list[str]) -> int:
+    """Export a checkpoint to ONNX, print the file, its metadata summary and the parity; 1 if parity fails."""
+    from umv_lab.rl.policy import load_trained
+
+    opts, overrides = _parse(args)
+    # one CPU world is enough to read the layouts; later overrides win; rsl-rl prints its models: hide them
+    with contextlib.redirect_stdout(io.StringIO()):
+        cfg, env, actor = load_trained(opts["checkpoint"], ["env.num_envs=1", "sim.device=cpu", *overrides])
+    out = Path(opts["out"]) if opts["out"] else EXPORT_DIR / f"{cfg['task']}.onnx"
+    path = export_policy(cfg, env, actor, str(opts["checkpoint"]), out)
+    print(f"wrote {path} ({path.stat().st_size / 1024:.0f} KiB)")
+    from umv_lab.export.onnx_export import read_metadata
+
+    meta = read_metadata(path)
+    print(
+        f"task {meta['task']} ({meta['formulation']}): obs {meta['obs_dim']} -> actions {meta['action_dim']} "
+        f"{meta['joint_names']}; policy dt {meta['policy_dt']} s, decimation {meta['decimation']}"
+    )
+    result = verify_export(path, env, actor, int(opts["samples"]), float(opts["tol"]))
+    print(result.line())
+    return 0 if result.ok else 1

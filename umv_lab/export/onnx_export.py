@@ -1,0 +1,203 @@
+"""Write a policy as one ONNX file (normaliser baked in, two outputs) and run or verify such a file.
+
+The graph ``obs (batch, obs_dim) -> actions (batch, A), joint_setpoints (batch, A)`` takes the RAW actor
+observation: the actor's empirical normaliser ``(obs - mean) / (std + eps)`` is applied once, inside.
+``actions`` is the deterministic policy output (the Gaussian mean); ``joint_setpoints = actions * scales +
+offsets`` are the actuator targets in action order (positions for q_s/q_h/q_n, velocity for q_w).
+"""
+
+from __future__ import annotations
+
+import json
+import logging
+import warnings
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import torch
+from torch import nn
+
+INPUT_NAME = "obs"
+OUTPUT_NAMES = ("actions", "joint_setpoints")
+OPSET = 18
+
+
+class DeployedPolicy(nn.Module):
+    """rsl-rl's exportable actor (normaliser + MLP + deterministic output) followed by the action scaling."""
+
+    def __init__(self, actor: Any, scales: torch.Tensor, offsets: torch.Tensor) -> None:
+        super().__init__()
+        self.policy = actor.as_onnx(verbose=False).cpu().eval()
+        self.register_buffer("scales", scales.detach().float().cpu().reshape(1, -1).clone())
+        self.register_buffer("offsets", offsets.detach().float().cpu().reshape(1, -1).clone())
+
+    def forward(self, obs: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
+        actions = self.policy(obs)
+        return actions, actions * self.scales + self.offsets
+
+
+def normaliser_stats(actor: Any, obs_dim: int) -> tuple[torch.Tensor, torch.Tensor]:
+    """``(mean, std)`` of the actor's observation normaliser (zeros/ones when it has none), on the CPU."""
+    norm = actor.obs_normalizer
+    if hasattr(norm, "mean") and hasattr(norm, "std"):
+        return norm.mean.detach().float().cpu(), norm.std.detach().float().cpu()
+    return torch.zeros(obs_dim), torch.ones(obs_dim)
+
+
+def export_onnx(
+    actor: Any,
+    scales: torch.Tensor,
+    offsets: torch.Tensor,
+    obs_dim: int,
+    path: str | Path,
+    metadata: dict[str, Any] | None = None,
+) -> Path:
+    """Write ``actor`` to ONE self-contained ONNX file at ``path`` (dynamic batch, opset 18).
+
+    ``metadata`` values are stored JSON-encoded in the model's ``metadata_props``. The file is checked
+    with ``onnx.checker.check_model``.
+    """
+    import onnx
+
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    module = DeployedPolicy(actor, scales, offsets).eval()
+    dummy = torch.zeros(2, obs_dim)
+    quiet = logging.getLogger("torch.onnx")
+    level = quiet.level
+    quiet.setLevel(logging.ERROR)
+    try:
+        with torch.no_grad(), warnings.catch_warnings():
+            warnings.simplefilter("ignore")
+            program = torch.onnx.export(
+                module,
+                (dummy,),
+                dynamo=True,
+                external_data=False,
+                opset_version=OPSET,
+                input_names=[INPUT_NAME],
+                output_names=list(OUTPUT_NAMES),
+                dynamic_shapes={"obs": {0: torch.export.Dim("batch")}},
+                verbose=False,
+            )
+    finally:
+        quiet.setLevel(level)
+    model = program.model_proto
+    del model.metadata_props[:]
+    for key, value in (metadata or {}).items():
+        entry = model.metadata_props.add()
+        entry.key, entry.value = key, json.dumps(value)
+    model.producer_name = "umv_lab"
+    onnx.checker.check_model(model, full_check=True)
+    onnx.save_model(model, str(path), save_as_external_data=False)
+    return path
+
+
+def read_metadata(path: str | Path) -> dict[str, Any]:
+    """The JSON-decoded ``metadata_props`` of an ONNX file."""
+    import onnx
+
+    model = onnx.load(str(path), load_external_data=False)
+    return {p.key: json.loads(p.value) for p in model.metadata_props}
+
+
+class OnnxPolicy:
+    """An exported policy run with onnxruntime on the CPU; ``metadata`` holds its decoded contract."""
+
+    def __init__(self, path: str | Path) -> None:
+        import onnxruntime as ort
+
+        self.path = Path(path)
+        opts = ort.SessionOptions()
+        opts.log_severity_level = 3
+        self.session = ort.InferenceSession(str(self.path), opts, providers=["CPUExecutionProvider"])
+        self.metadata = read_metadata(self.path)
+
+    def run(self, obs: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """``(actions, joint_setpoints)`` for raw observations ``(batch, obs_dim)``."""
+        actions, setpoints = self.session.run(list(OUTPUT_NAMES), {INPUT_NAME: np.asarray(obs, dtype=np.float32)})
+        return actions, setpoints
+
+    def __call__(self, obs: dict[str, torch.Tensor]) -> torch.Tensor:
+        """Action tensor for an environment's observation groups (concatenated in the metadata's group order)."""
+        groups = self.metadata.get("obs_groups", ["actor"])
+        x = torch.cat([obs[g] for g in groups], dim=1)
+        actions, _ = self.run(x.detach().cpu().numpy())
+        return torch.from_numpy(actions).to(x.device)
+
+
+@torch.no_grad()
+def torch_actions(actor: Any, obs: torch.Tensor, group_dims: dict[str, int]) -> torch.Tensor:
+    """The torch actor's deterministic action for flat raw observations split into its groups."""
+    from tensordict import TensorDict
+
+    device = next(actor.parameters()).device
+    parts = torch.split(obs.to(device), list(group_dims.values()), dim=1)
+    td = TensorDict(dict(zip(group_dims, parts)), batch_size=[obs.shape[0]])
+    return actor(td).cpu()
+
+
+@dataclass
+class ParityResult:
+    """Max absolute difference onnxruntime vs torch over ``num_samples`` observations.
+
+    ``actions`` must agree within ``tol``. ``joint_setpoints`` are ``actions * scale``: joint j must agree
+    within ``tol * max(1, scale_j)``, i.e. exactly ``tol`` for q_s/q_h/q_n and ``15 tol`` for the wheel,
+    whose setpoints (up to ~100 rad/s) have a float32 spacing of 7.6e-6, so that 1e-5 is one or two units
+    in the last place there and no two float32 implementations can be held to it.
+    """
+
+    num_samples: int
+    max_abs_diff: dict[str, float]  # per output
+    setpoint_diff: dict[str, float]  # per joint
+    setpoint_tol: dict[str, float]  # per joint
+    tol: float
+
+    @property
+    def ok(self) -> bool:
+        joints_ok = all(self.setpoint_diff[j] <= self.setpoint_tol[j] for j in self.setpoint_diff)
+        return self.max_abs_diff["actions"] <= self.tol and joints_ok
+
+    def line(self) -> str:
+        per_joint = ", ".join(f"{j} {d:.2e}/{self.setpoint_tol[j]:.2g}" for j, d in self.setpoint_diff.items())
+        return (
+            f"parity onnxruntime vs torch on {self.num_samples} raw observations: max |diff| "
+            f"actions {self.max_abs_diff['actions']:.2e} (tol {self.tol:g}), "
+            f"joint_setpoints {self.max_abs_diff['joint_setpoints']:.2e} (per joint diff/tol: {per_joint}) "
+            f"{'OK' if self.ok else 'FAILED'}"
+        )
+
+
+def check_parity(
+    path: str | Path,
+    actor: Any,
+    group_dims: dict[str, int],
+    scales: torch.Tensor,
+    offsets: torch.Tensor,
+    num_samples: int = 10_000,
+    tol: float = 1e-5,
+    seed: int = 0,
+    joint_names: list[str] | None = None,
+) -> ParityResult:
+    """Compare the ONNX file with the torch actor on raw observations drawn ~ N(normaliser mean, std)."""
+    obs_dim = sum(group_dims.values())
+    mean, std = normaliser_stats(actor, obs_dim)
+    gen = torch.Generator().manual_seed(seed)
+    obs = mean + std * torch.randn(num_samples, obs_dim, generator=gen)
+    ref_actions = torch_actions(actor, obs, group_dims)
+    ref_setpoints = ref_actions * scales.cpu() + offsets.cpu()
+    actions, setpoints = OnnxPolicy(path).run(obs.numpy())
+    per_joint = np.abs(setpoints - ref_setpoints.numpy()).max(axis=0)
+    names = joint_names or [f"joint_{j}" for j in range(len(per_joint))]
+    return ParityResult(
+        num_samples=num_samples,
+        max_abs_diff={
+            "actions": float(np.abs(actions - ref_actions.numpy()).max()),
+            "joint_setpoints": float(per_joint.max()),
+        },
+        setpoint_diff={n: float(d) for n, d in zip(names, per_joint)},
+        setpoint_tol={n: tol * max(1.0, abs(float(k))) for n, k in zip(names, scales.tolist())},
+        tol=tol,
+    )

@@ -1,0 +1,1 @@
+"""Running a policy (torch checkpoint or exported ONNX file) in N environments: ``umv play``."""
