@@ -53,8 +53,9 @@ def evaluate_tracking(
 ) -> TrackingResult:
     """Hold each grid command in ``env.num_envs / cells`` environments; average errors after settling.
 
-    Errors count only while an environment is in its first episode; an environment that terminates
-    (falls) counts as a fall and stops contributing. Interval events (pushes) are switched off.
+    Errors count at every step after settling, whatever happens: an environment that terminates (falls)
+    is reset by the environment and keeps being measured, so falling costs tracking error; the fall rate
+    is the fraction of environments that terminated at least once. Interval events (pushes) are off.
     """
     n = env.num_envs
     cells = len(speeds) * len(yaw_rates)
@@ -80,8 +81,8 @@ def evaluate_tracking(
         if k >= settle:
             r = env.robot
             measured = torch.stack((r.root_lin_vel_b[:, 0], r.root_ang_vel_w[:, 2]), dim=1)
-            err_sum += (measured - grid).abs() * alive.unsqueeze(1)
-            count += alive
+            err_sum += (measured - grid).abs()
+            count += 1
     err = (err_sum / count.clamp(min=1).unsqueeze(1)).view(-1, cells, 2)
     valid = (count > 0).view(-1, cells).float()
     mean_err = (err * valid.unsqueeze(2)).sum(0) / valid.sum(0).clamp(min=1).unsqueeze(1)

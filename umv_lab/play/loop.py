@@ -101,9 +101,11 @@ def play(env: Any, policy: Policy, seconds: float, recorder: Any | None = None) 
         length *= keep
         term_sums *= keep.unsqueeze(1)
     # close the running episodes of the command terms: their logs (the extras["log"] "Metrics/..." entries of
-    # an episode end) then cover every env's latest episode; then reset the env to leave it consistent
-    everyone = torch.ones(n, dtype=torch.bool, device=dev)
-    closing = env.command_manager.reset(everyone)
+    # an episode end) then cover every env's latest episode; then reset the env to leave it consistent.
+    # Episodes that began in the very last step (one step old) are not closed: they would report the error
+    # of a robot at rest under a fresh command.
+    running_long = env.episode_length_buf > 1
+    closing = env.command_manager.reset(running_long)
     metrics = {k: float(v) for k, v in {**extras.get("log", {}), **closing}.items() if k.startswith("Metrics/")}
     env.reset()
     count = max(float(finished), 1.0)
