@@ -114,7 +114,10 @@ class ManagerBasedRlEnv:
 
     def _reset_phase(self) -> None:
         """Resets of finished episodes, interval events, commands, observations (capturable)."""
-        self._reset_logs = self._reset(self._dones)
+        # On the CPU a host check is free: skip the reset work in the (most) steps where nothing ended.
+        # On CUDA the masked reset always runs, without synchronising, inside the step graph.
+        if self.device.type != "cpu" or bool(self._dones.any()) or not hasattr(self, "_reset_logs"):
+            self._reset_logs = self._reset(self._dones)
         self.event_manager.apply("interval", self._dones, self.step_dt)
         self.command_manager.update(self.step_dt)
         self.obs = self.observation_manager.compute()
