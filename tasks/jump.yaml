@@ -123,7 +123,7 @@ env:
         gap_by_level: false
         flat_ratio: 0.1         # flat ratio 0.1: read as the fraction of flat resets
     reset_state:
-      func: reset_robot_on_terrain
+      func: reset_robot_state
       mode: reset
       params:                   # S8(B, C), wheels on the platform
         x: [-0.1, 0.1]

@@ -132,17 +132,24 @@ def apply_overrides(cfg: dict[str, Any], overrides: list[str]) -> dict[str, Any]
     return cfg
 
 
-def parse_cli(args: list[str]) -> tuple[dict[str, str], list[str]]:
-    """Split CLI arguments into group selections (``task=``, ``curriculum=``, ``resume=``) and overrides."""
-    groups: dict[str, str] = {}
+def split_options(args: list[str], defaults: dict[str, Any]) -> tuple[dict[str, Any], list[str]]:
+    """Pull the ``name=value`` arguments whose name is a key of ``defaults`` (a command's own options);
+    returns the options (defaults filled in) and the remaining arguments (config overrides)."""
+    opts = dict(defaults)
     rest: list[str] = []
     for a in args:
         key = a.split("=", 1)[0]
-        if key in GROUPS and "=" in a:
-            groups[key] = a.split("=", 1)[1]
+        if "=" in a and key in opts:
+            opts[key] = a.split("=", 1)[1]
         else:
             rest.append(a)
-    return groups, rest
+    return opts, rest
+
+
+def parse_cli(args: list[str]) -> tuple[dict[str, str], list[str]]:
+    """Split CLI arguments into group selections (``task=``, ``curriculum=``, ``resume=``) and overrides."""
+    found, rest = split_options(args, dict.fromkeys(GROUPS))
+    return {k: v for k, v in found.items() if v is not None}, rest
 
 
 def load_run_config(args: list[str], need_task: bool = True) -> dict[str, Any]:

@@ -12,7 +12,7 @@ import json
 from pathlib import Path
 from typing import Any
 
-from umv_lab.config.loader import parse_cli
+from umv_lab.config.loader import parse_cli, split_options
 from umv_lab.managers.errors import ConfigError
 
 OPTIONS = ("checkpoint", "num_envs", "seconds", "out", "suite", "repeats", "heights", "gaps", "variants")
@@ -35,14 +35,7 @@ def _floats(text: str | None) -> tuple[float, ...] | None:
 
 def run_eval(args: list[str]) -> int:
     """Dispatch on the checkpoint's formulation: tracking (twist) or jump evaluations (waypoint)."""
-    opts: dict[str, Any] = dict.fromkeys(OPTIONS)
-    rest = []
-    for a in args:
-        k = a.split("=", 1)[0]
-        if k in opts and "=" in a:
-            opts[k] = a.split("=", 1)[1]
-        else:
-            rest.append(a)
+    opts, rest = split_options(args, dict.fromkeys(OPTIONS))
     groups, overrides = parse_cli(rest)
     if groups:
         raise ConfigError(f"eval: {', '.join(groups)}= is not an eval option; use checkpoint=<run dir>")

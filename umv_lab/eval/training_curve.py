@@ -5,8 +5,12 @@ from __future__ import annotations
 import sys
 from pathlib import Path
 
-DEFAULT_TAGS = ("Train/mean_reward", "Metrics/twist/error_lin_vel_x", "Metrics/twist/error_yaw_rate",
-                "Train/mean_episode_length")
+DEFAULT_TAGS = (
+    "Train/mean_reward",
+    "Metrics/twist/error_lin_vel_x",
+    "Metrics/twist/error_yaw_rate",
+    "Train/mean_episode_length",
+)
 
 
 def read_scalars(run_dir: Path) -> dict[str, list[tuple[int, float]]]:

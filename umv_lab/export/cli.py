@@ -7,6 +7,7 @@ import io
 from pathlib import Path
 from typing import Any
 
+from umv_lab.config.loader import split_options
 from umv_lab.config.paths import EXPORT_DIR
 from umv_lab.managers.errors import ConfigError
 
@@ -37,16 +38,11 @@ def verify_export(path: str | Path, env: Any, actor: Any, num_samples: int = 10_
 
 
 def _parse(args: list[str]) -> tuple[dict[str, str | None], list[str]]:
-    opts = dict(OPTIONS)
-    rest = []
-    for a in args:
-        key = a.split("=", 1)[0]
-        if "=" in a and key in opts:
-            opts[key] = a.split("=", 1)[1]
-        elif "=" not in a and not a.startswith("~") and opts["checkpoint"] is None:
-            opts["checkpoint"] = a
-        else:
-            rest.append(a)
+    opts, rest = split_options(args, OPTIONS)
+    positional = [a for a in rest if "=" not in a and not a.startswith("~")]
+    if positional and opts["checkpoint"] is None:  # `umv export <run dir>`
+        opts["checkpoint"] = positional[0]
+        rest.remove(positional[0])
     if not opts["checkpoint"]:
         raise ConfigError("missing checkpoint: umv export <run dir | model_<it>.pt> [out=<file.onnx>]")
     return opts, rest

@@ -23,6 +23,33 @@ def _zero_or(rng: list | tuple | None, n: int, device: torch.device) -> torch.Te
     return torch.zeros(n, device=device) if rng is None else _uniform(n, rng, device)
 
 
+def place_robot(
+    env: Any,
+    env_mask: torch.Tensor,
+    xy: torch.Tensor,
+    yaw: torch.Tensor,
+    z_offset: torch.Tensor | None = None,
+    roll: torch.Tensor | None = None,
+    pitch: torch.Tensor | None = None,
+    lin_vel_x: torch.Tensor | None = None,
+    joint_pos: torch.Tensor | None = None,
+) -> None:
+    """Reset the masked robots at rear-axle position ``xy (N, 2)`` and heading ``yaw (N,)``, wheels on top of
+    the terrain under both axles (plus ``z_offset``), with forward speed ``lin_vel_x`` along the heading."""
+    n, dev = env.num_envs, env.device
+    heading = torch.stack((torch.cos(yaw), torch.sin(yaw)), 1)
+    axles = torch.stack((xy, xy + robot_params.UMV.wheelbase * heading), 1)  # (N, 2, 2) rear, front
+    ground = env.sim.obstacles.height_at(axles).amax(1)
+    zero = torch.zeros(n, device=dev)
+    z = ground + robot_params.UMV.spawn_height + (zero if z_offset is None else z_offset)
+    pos = torch.cat((xy, z[:, None]), 1)
+    quat = quat_from_euler_xyz(zero if roll is None else roll, zero if pitch is None else pitch, yaw)
+    vel_b = torch.zeros(n, 3, device=dev)
+    if lin_vel_x is not None:
+        vel_b[:, 0] = lin_vel_x
+    env.sim.reset_envs(env_mask, pos, quat, root_lin_vel=quat_rotate(quat, vel_b), joint_pos=joint_pos)
+
+
 @register("event")
 def reset_robot_state(
     env: Any,
@@ -36,20 +63,27 @@ def reset_robot_state(
     lin_vel_x: list | None = None,
     joint_pos: dict | None = None,
 ) -> None:
-    """Place the robot at its spawn pose plus offsets (Table S8(B, C)): position offsets [m] (z on top
-    of the wheels-on-ground height), roll/pitch/yaw [rad], forward speed [m/s] along the heading, and
-    per-joint position ranges ``{joint: [lo, hi]}`` (other joints at zero).
+    """Place the robot per Table S8(B, C): position offsets [m] from the world origin (z above the wheels
+    resting on whatever lies under them: ground or an obstacle box), roll/pitch/yaw [rad], forward speed
+    [m/s] along the heading, and per-joint position ranges ``{joint: [lo, hi]}`` (other joints at zero).
+    Run it after any event that moves the obstacles.
     """
     n, dev = env.num_envs, env.device
-    pos = torch.stack((_zero_or(x, n, dev), _zero_or(y, n, dev), _zero_or(z, n, dev)), dim=1)
-    pos[:, 2] += robot_params.UMV.spawn_height
-    quat = quat_from_euler_xyz(_zero_or(roll, n, dev), _zero_or(pitch, n, dev), _zero_or(yaw, n, dev))
-    vel_b = torch.zeros(n, 3, device=dev)
-    vel_b[:, 0] = _zero_or(lin_vel_x, n, dev)
     q = torch.zeros(n, len(env.robot.joint_names), device=dev)
     for joint, rng in (joint_pos or {}).items():
         q[:, env.robot.joint_index(joint)] = _uniform(n, rng, dev)
-    env.sim.reset_envs(env_mask, pos, quat, root_lin_vel=quat_rotate(quat, vel_b), joint_pos=q)
+    xy = torch.stack((_zero_or(x, n, dev), _zero_or(y, n, dev)), 1)
+    place_robot(
+        env,
+        env_mask,
+        xy,
+        _zero_or(yaw, n, dev),
+        z_offset=_zero_or(z, n, dev),
+        roll=_zero_or(roll, n, dev),
+        pitch=_zero_or(pitch, n, dev),
+        lin_vel_x=_zero_or(lin_vel_x, n, dev),
+        joint_pos=q,
+    )
 
 
 @register("event")

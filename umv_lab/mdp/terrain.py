@@ -30,10 +30,8 @@ import torch
 
 from umv_lab.managers.errors import ConfigError
 from umv_lab.managers.registry import register
-from umv_lab.mdp.events import _uniform, _zero_or
-from umv_lab.robot import params as robot_params
+from umv_lab.mdp.events import _uniform, _zero_or, place_robot  # noqa: F401  (place_robot re-exported)
 from umv_lab.sim.scene import BURIED_Z
-from umv_lab.utils.math import quat_from_euler_xyz, quat_rotate
 
 BOX_DEPTH = 0.5  # m below the ground that every raised box reaches
 MIN_HEIGHT = 0.005  # m: lower boxes are buried
@@ -200,66 +198,6 @@ def reset_ring_world(
     state.ring_width.copy_(torch.where(m2, w, state.ring_width))
     state.ring_height.copy_(torch.where(m2, h, state.ring_height))
     state.gap.copy_(torch.where(m2, g, state.gap))
-
-
-def place_robot(
-    env: Any,
-    env_mask: torch.Tensor,
-    xy: torch.Tensor,
-    yaw: torch.Tensor,
-    z_offset: torch.Tensor | None = None,
-    roll: torch.Tensor | None = None,
-    pitch: torch.Tensor | None = None,
-    lin_vel_x: torch.Tensor | None = None,
-    joint_pos: torch.Tensor | None = None,
-) -> None:
-    """Reset the masked robots at rear-axle position ``xy (N, 2)`` and heading ``yaw (N,)``, wheels on top of
-    the terrain under both axles (plus ``z_offset``), with forward speed ``lin_vel_x`` along the heading."""
-    n, dev = env.num_envs, env.device
-    heading = torch.stack((torch.cos(yaw), torch.sin(yaw)), 1)
-    axles = torch.stack((xy, xy + robot_params.UMV.wheelbase * heading), 1)  # (N, 2, 2) rear, front
-    ground = env.sim.obstacles.height_at(axles).amax(1)
-    zero = torch.zeros(n, device=dev)
-    z = ground + robot_params.UMV.spawn_height + (zero if z_offset is None else z_offset)
-    pos = torch.cat((xy, z[:, None]), 1)
-    quat = quat_from_euler_xyz(zero if roll is None else roll, zero if pitch is None else pitch, yaw)
-    vel_b = torch.zeros(n, 3, device=dev)
-    if lin_vel_x is not None:
-        vel_b[:, 0] = lin_vel_x
-    env.sim.reset_envs(env_mask, pos, quat, root_lin_vel=quat_rotate(quat, vel_b), joint_pos=joint_pos)
-
-
-@register("event")
-def reset_robot_on_terrain(
-    env: Any,
-    env_mask: torch.Tensor,
-    x: list | None = None,
-    y: list | None = None,
-    z: list | None = None,
-    roll: list | None = None,
-    pitch: list | None = None,
-    yaw: list | None = None,
-    lin_vel_x: list | None = None,
-    joint_pos: dict | None = None,
-) -> None:
-    """:func:`umv_lab.mdp.events.reset_robot_state` (Table S8(B, C)) with the wheels on top of whatever the robot
-    starts on (platform box or ground) instead of the ground plane. Run it after the terrain event."""
-    n, dev = env.num_envs, env.device
-    q = torch.zeros(n, len(env.robot.joint_names), device=dev)
-    for joint, rng in (joint_pos or {}).items():
-        q[:, env.robot.joint_index(joint)] = _uniform(n, rng, dev)
-    xy = torch.stack((_zero_or(x, n, dev), _zero_or(y, n, dev)), 1)
-    place_robot(
-        env,
-        env_mask,
-        xy,
-        _zero_or(yaw, n, dev),
-        z_offset=_zero_or(z, n, dev),
-        roll=_zero_or(roll, n, dev),
-        pitch=_zero_or(pitch, n, dev),
-        lin_vel_x=_zero_or(lin_vel_x, n, dev),
-        joint_pos=q,
-    )
 
 
 @register("observation")

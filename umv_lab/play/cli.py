@@ -9,6 +9,7 @@ import io
 from pathlib import Path
 from typing import Any
 
+from umv_lab.config.loader import split_options
 from umv_lab.managers.errors import ConfigError
 
 OPTIONS: dict[str, str | None] = {
@@ -25,14 +26,7 @@ RECORD_SUFFIXES = (".rrd", ".npz")
 
 def parse_play_args(args: list[str]) -> tuple[dict[str, str | None], list[str]]:
     """Split play options from config overrides and validate them."""
-    opts = dict(OPTIONS)
-    rest = []
-    for a in args:
-        key = a.split("=", 1)[0]
-        if "=" in a and key in opts:
-            opts[key] = a.split("=", 1)[1]
-        else:
-            rest.append(a)
+    opts, rest = split_options(args, OPTIONS)
     if bool(opts["checkpoint"]) == bool(opts["policy"]):
         raise ConfigError("give exactly one of checkpoint=<run dir | model_<it>.pt> or policy=<file.onnx>")
     if opts["checkpoint"] and opts["task"]:
