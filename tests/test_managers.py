@@ -166,3 +166,47 @@ def test_interval_events_fire_per_environment_timer():
     assert env.events_seen.std() > 0, "timers must be drawn per environment"
     with pytest.raises(ConfigError, match="mode must be one of"):
         EventManager(env, {"x": {"func": "test_count", "mode": "sometimes"}})
+
+
+class _Successes:
+    """A command term whose latest-episode success the test controls."""
+
+    def __init__(self, n: int) -> None:
+        self.values = torch.zeros(n)
+
+    def metric(self, name: str) -> torch.Tensor:
+        return self.values
+
+
+def test_termination_switches_on_n_iterations_after_first_success():
+    from types import SimpleNamespace
+
+    from umv_lab.managers.curriculum_manager import CurriculumManager
+
+    env = StandIn()
+    env.learning_iteration = 0
+    env.termination_manager = TerminationManager(
+        env, {"strict": {"func": "test_above", "params": {"threshold": 0.5}, "enabled": False}}
+    )
+    successes = _Successes(env.num_envs)
+    env.command_manager = SimpleNamespace(term=lambda name: successes)
+    cm = CurriculumManager(
+        env,
+        {
+            "after": {
+                "func": "termination_after_success",
+                "params": {"term": "strict", "after_iterations": 3, "command": "goal"},
+            }
+        },
+    )
+    mask = torch.ones(env.num_envs, dtype=torch.bool)
+    for it in range(5):  # no success yet: stays off however long training runs
+        env.learning_iteration = it
+        cm.compute(mask)
+    assert cm.logs()["Curriculum/after"] == 0.0
+    successes.values[2] = 1.0  # first success at iteration 5
+    for it, expected in ((5, 0.0), (7, 0.0), (8, 1.0)):
+        env.learning_iteration = it
+        cm.compute(mask)
+        assert cm.logs()["Curriculum/after"] == expected, it
+    assert env.termination_manager.enabled["strict"]

@@ -203,3 +203,28 @@ def test_torque_limit_falls_with_speed_along_the_curve(fresh_sim):
         assert lim == pytest.approx(motor.torque_limit(w), abs=0.05 * motor.stall_torque)
     assert limits[-1] < 0.5 * motor.stall_torque
     assert all(b <= a + 1e-3 for a, b in itertools.pairwise(limits[5:])), "limit must fall as speed rises"
+
+
+def test_obstacles_of_different_heights_support_the_robot_at_their_height():
+    from umv_lab.sim.config import SimCfg
+    from umv_lab.sim.simulation import Simulation
+
+    sim = Simulation(SimCfg(num_envs=3, device="cpu", num_obstacles=1), log=False)
+    tops = torch.tensor([0.1, 0.25, 0.4])
+    everyone = torch.ones(3, dtype=torch.bool)
+    center = torch.zeros(3, 1, 3)
+    center[:, 0, 0] = 0.3  # under both wheels (wheelbase 0.6 m)
+    center[:, 0, 2] = tops / 2 - 0.25  # a box from 0.25 m below the ground up to its top
+    half = torch.zeros(3, 1, 3)
+    half[:, 0] = torch.stack((torch.full((3,), 1.0), torch.full((3,), 0.5), tops / 2 + 0.25), dim=1)
+    sim.obstacles.set_boxes(everyone, center, half)
+    heights = sim.obstacles.height_at(torch.tensor([[[0.0, 0.0], [0.6, 0.0], [2.0, 0.0]]]).expand(3, 3, 2))
+    assert heights[:, :2] == pytest.approx(tops.unsqueeze(1).expand(3, 2), abs=1e-6)
+    assert (heights[:, 2] == 0).all()
+    pos = torch.zeros(3, 3)
+    pos[:, 2] = tops + UMV.spawn_height + 0.02
+    sim.reset_envs(everyone, pos, torch.tensor([0.0, 0.0, 0.0, 1.0]).expand(3, 4))
+    for _ in range(50):
+        sim.step()
+    assert sim.robot.root_pos[:, 2] == pytest.approx((tops + UMV.spawn_height).tolist(), abs=0.01)
+    assert _wheel_force(sim) == pytest.approx([23.5 * G] * 3, rel=0.05), "each table carries its robot"

@@ -47,3 +47,59 @@ def termination_param_ramp(
     tm.set_param(term, param, value)
     tm.set_enabled(term, it >= from_iteration)
     return value
+
+
+def first_success_iteration(env: Any, command: str, metric: str = "success", threshold: float = 0.0) -> int | None:
+    """Iteration at which some environment first finished an episode with ``metric > threshold``.
+
+    The command term must offer ``metric(name) -> (N,)`` of each env's latest finished episode. Checked at
+    most once per PPO iteration (one host read), remembered afterwards.
+    """
+    state = env.__dict__.setdefault("_first_success", {})
+    key = (command, metric, threshold)
+    found, checked = state.get(key, (None, -1))
+    it = env.learning_iteration
+    if found is None and it != checked:
+        achieved = bool((env.command_manager.term(command).metric(metric) > threshold).any())
+        found = it if achieved else None
+        state[key] = (found, it)
+    return found
+
+
+@register("curriculum")
+def termination_after_success(
+    env: Any,
+    env_mask: torch.Tensor,
+    term: str,
+    after_iterations: int,
+    command: str,
+    metric: str = "success",
+    threshold: float = 0.0,
+) -> float:
+    """Enable termination ``term`` ``after_iterations`` after the first success ("N iter. after success",
+    Table S10); logs 1 when enabled."""
+    first = first_success_iteration(env, command, metric, threshold)
+    tm = env.termination_manager
+    if first is not None and env.learning_iteration >= first + after_iterations:
+        tm.set_enabled(term, True)
+    return float(tm.enabled[term])
+
+
+@register("curriculum")
+def reward_weight_after_success(
+    env: Any,
+    env_mask: torch.Tensor,
+    term: str,
+    weight: float,
+    command: str,
+    after_iterations: int = 0,
+    metric: str = "success",
+    threshold: float = 0.0,
+) -> float:
+    """Switch reward ``term`` to ``weight`` once the robot first succeeds (plus ``after_iterations``): the
+    footnotes "activated after the robot first completes the reference" of Tables S6, S7."""
+    first = first_success_iteration(env, command, metric, threshold)
+    rm = env.reward_manager
+    if first is not None and env.learning_iteration >= first + after_iterations:
+        rm.set_weight(term, weight)
+    return rm.weights[term]

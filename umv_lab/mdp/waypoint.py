@@ -112,6 +112,10 @@ class WaypointGoal:
         self._last_distance.copy_(torch.where(env_mask, self.distance(), self._last_distance))
         return self._stats.means()
 
+    def metric(self, name: str) -> torch.Tensor:
+        """Per-env value ``(N,)`` of ``name`` (final_distance, success) for each env's latest finished episode."""
+        return self._stats.values[name]
+
     def describe(self) -> dict[str, Any]:
         return {
             "layout": ["goal_x (heading frame) [m]", "goal_y (heading frame) [m]"],
