@@ -23,20 +23,34 @@ def _cfg(class_name: str, lr: float) -> dict:
     return {
         "num_steps_per_env": STEPS,
         "obs_groups": {"actor": ["actor"], "critic": ["critic"]},
-        "actor": {**mlp, "distribution_cfg": {"class_name": "GaussianDistribution", "init_std": 1.0,
-                                              "std_type": "scalar"}},
+        "actor": {
+            **mlp,
+            "distribution_cfg": {"class_name": "GaussianDistribution", "init_std": 1.0, "std_type": "scalar"},
+        },
         "critic": dict(mlp),
-        "algorithm": {"class_name": class_name, "value_loss_coef": 1.0, "use_clipped_value_loss": True,
-                      "clip_param": 0.2, "entropy_coef": 0.0035, "num_learning_epochs": 5, "num_mini_batches": 4,
-                      "learning_rate": lr, "schedule": "adaptive", "gamma": 0.99, "lam": 0.95, "desired_kl": 0.01,
-                      "max_grad_norm": 1.0},
+        "algorithm": {
+            "class_name": class_name,
+            "value_loss_coef": 1.0,
+            "use_clipped_value_loss": True,
+            "clip_param": 0.2,
+            "entropy_coef": 0.0035,
+            "num_learning_epochs": 5,
+            "num_mini_batches": 4,
+            "learning_rate": lr,
+            "schedule": "adaptive",
+            "gamma": 0.99,
+            "lam": 0.95,
+            "desired_kl": 0.01,
+            "max_grad_norm": 1.0,
+        },
         "multi_gpu": None,
     }
 
 
 def _obs(gen: torch.Generator) -> TensorDict:
-    return TensorDict({"actor": torch.randn(N, 7, generator=gen), "critic": torch.randn(N, 9, generator=gen)},
-                      batch_size=[N])
+    return TensorDict(
+        {"actor": torch.randn(N, 7, generator=gen), "critic": torch.randn(N, 9, generator=gen)}, batch_size=[N]
+    )
 
 
 def _rollout_and_update(alg, seed: int) -> dict:
