@@ -165,7 +165,7 @@ agent:                          # Tables S11, S12 (waypoint following)
     activation: elu
     obs_normalization: true
   algorithm:
-    class_name: PPO
+    class_name: umv_lab.rl.fast_ppo:FastPPO   # rsl-rl PPO, sync-free update (same maths: tests/test_fast_ppo.py)
     value_loss_coef: 1.0
     use_clipped_value_loss: true
     clip_param: 0.2
