@@ -62,3 +62,9 @@ def test_curriculum_group_selects_a_file():
     assert load_run_config(["task=drive", "curriculum=none"])["env"]["curriculum"] == {}
     with pytest.raises(ConfigError, match="valid: drive, none"):
         load_run_config(["task=drive", "curriculum=nope"])
+
+
+def test_a_bad_config_leaves_no_run_directory(tmp_path):
+    out = _umv("train", "task=drive", f"run.logdir={tmp_path}", "+env.rewards.stay_alive.params.gain=2")
+    assert out.returncode == 2 and "unknown parameter 'gain'" in out.stderr
+    assert not any(tmp_path.rglob("config.yaml")), "a failed start must not leave a run directory behind"

@@ -93,19 +93,19 @@ def train(cfg: dict[str, Any]) -> Path:
 
 def _train(cfg: dict[str, Any], info: DistInfo, device: str) -> Path:
     resume_dir = cfg["run"].pop("resume_dir", None)
-    run_dir = Path(resume_dir) if resume_dir else (new_run_dir(cfg) if info.is_main else None)
-    run_dir = Path(broadcast_object(str(run_dir) if run_dir else None))  # rank 0's directory on every rank
-    found = broadcast_object(checkpoints(run_dir) if resume_dir else [])  # the checkpoints rank 0 sees
+    found = broadcast_object(checkpoints(Path(resume_dir)) if resume_dir else [])  # the checkpoints rank 0 sees
     seed = int(cfg["agent"].get("seed", 0))
     seed_everything(seed + len(found) + info.rank)
-    if info.is_main:
-        with open(run_dir / "config.yaml", "w") as f:
-            yaml.safe_dump(cfg, f, sort_keys=False)
-        print(f"[umv_lab] run directory: {run_dir}", flush=True)
+    saved_cfg = yaml.safe_dump(cfg, sort_keys=False)  # as requested (device "cuda", not this rank's cuda:N)
     if info.is_distributed:
         cfg["sim"]["device"] = device
         print(f"[umv_lab] rank {info.rank}/{info.world_size}: {cfg['env']['num_envs']} envs on {device}", flush=True)
-    env = make_env(cfg, log=info.is_main)
+    env = make_env(cfg, log=info.is_main)  # validates every term: a bad config fails before a run dir exists
+    run_dir = Path(resume_dir) if resume_dir else (new_run_dir(cfg) if info.is_main else None)
+    run_dir = Path(broadcast_object(str(run_dir) if run_dir else None))  # rank 0's directory on every rank
+    if info.is_main:
+        (run_dir / "config.yaml").write_text(saved_cfg)
+        print(f"[umv_lab] run directory: {run_dir}", flush=True)
     runner = make_runner(env, cfg, run_dir if info.is_main else None, distributed=info.is_distributed)
     start = 0
     if found:
