@@ -5,6 +5,8 @@ UMV      := $(VENV)/bin/umv
 DEVICE   ?= cpu
 ENVS     ?= 64
 ITERS    ?= 150
+# the paper switches yaw-rate tracking on after 2000 iterations; a short CPU run needs it sooner
+YAW_AFTER ?= 50
 export GIT_PYTHON_REFRESH := quiet
 
 .PHONY: install train test bench assets lint clean
@@ -17,7 +19,8 @@ install: $(PY)            ## create .venv and install umv_lab with its pinned de
 	$(PY) -m pip install -q -e ".[dev]"
 
 train: install            ## train the drive policy (CPU by default: make train DEVICE=cuda ENVS=4096)
-	$(UMV) train task=drive env.num_envs=$(ENVS) agent.max_iterations=$(ITERS) sim.device=$(DEVICE)
+	$(UMV) train task=drive env.num_envs=$(ENVS) agent.max_iterations=$(ITERS) sim.device=$(DEVICE) \
+	  env.curriculum.heading_tracking.params.after_iteration=$(YAW_AFTER)
 
 test: install             ## the test suite (what CI runs)
 	$(PY) -m pytest -q
