@@ -5,6 +5,7 @@ from __future__ import annotations
 import time
 from collections.abc import Callable
 
+import mujoco_warp
 import newton
 import torch
 import warp as wp
@@ -57,6 +58,10 @@ class Simulation:
                 integrator="implicitfast",
                 cone="elliptic",
             )
+            # The line search may stop at ``ls_iterations`` (a speed/accuracy choice of SimCfg); MuJoCo-Warp
+            # would print a warning from the device on every such step. Other overflows stay reported.
+            opt = self.solver.mjw_model.opt
+            opt.warn_overflow = int(opt.warn_overflow) & ~int(mujoco_warp.OverflowType.LS_ITERATIONS)
             self.state_0 = self.model.state()
             self.state_1 = self.model.state()
             self.control = self.model.control()
