@@ -2,16 +2,13 @@
 
 from __future__ import annotations
 
-import yaml
-
-from umv_lab.config.paths import TASKS_DIR
+from umv_lab.config.loader import available_tasks, task_spec
 
 
 def task_rows() -> list[tuple[str, str, str]]:
-    """``(name, formulation, description)`` of every file in ``tasks/``."""
+    """``(name, formulation, description)`` of every task in ``tasks/`` (``base`` chains resolved)."""
     rows = []
-    for path in sorted(TASKS_DIR.glob("*.yaml")):
-        with open(path) as f:
-            spec = yaml.safe_load(f) or {}
-        rows.append((path.stem, spec.get("formulation", "?"), spec.get("description", "")))
+    for name in available_tasks():
+        spec = task_spec(name)
+        rows.append((name, spec.get("formulation", "?"), spec.get("description", "")))
     return rows

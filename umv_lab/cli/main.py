@@ -27,14 +27,13 @@ examples:
 
 def _cmd_list(args: list[str]) -> int:
     from umv_lab.config.loader import available
-    from umv_lab.config.paths import CURRICULA_DIR, TASKS_DIR
+    from umv_lab.config.paths import CURRICULA_DIR
     from umv_lab.tasks_table import task_rows
 
     print("tasks:")
     for name, formulation, description in task_rows():
         print(f"  {name:<12} {formulation:<10} {description}")
     print("curricula:", ", ".join(available(CURRICULA_DIR)))
-    del TASKS_DIR
     return 0
 
 

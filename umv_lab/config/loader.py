@@ -50,9 +50,26 @@ def _pick(directory: Path, name: str, group: str) -> Path:
     return directory / f"{name}.yaml"
 
 
+def _merged(base: dict[str, Any], update: dict[str, Any]) -> dict[str, Any]:
+    """``update`` laid over ``base``: mappings merge key by key, anything else is replaced."""
+    out = copy.deepcopy(base)
+    for key, value in update.items():
+        out[key] = _merged(out[key], value) if isinstance(value, dict) and isinstance(out.get(key), dict) else value
+    return out
+
+
+def task_spec(task: str, _seen: tuple[str, ...] = ()) -> dict[str, Any]:
+    """The task file of ``task``; a file with ``base: <task>`` holds only what differs from that task."""
+    if task in _seen:
+        raise ConfigError(f"task {task}: circular base chain {' -> '.join((*_seen, task))}")
+    spec = _read_yaml(_pick(TASKS_DIR, task, "task"))
+    base = spec.pop("base", None)
+    return _merged(task_spec(base, (*_seen, task)), spec) if base else spec
+
+
 def compose_task(task: str, curriculum: str | None = None) -> dict[str, Any]:
     """The full configuration of ``task`` with its (or the given) curriculum, before overrides."""
-    spec = _read_yaml(_pick(TASKS_DIR, task, "task"))
+    spec = task_spec(task)
     curriculum = curriculum or (spec.get("defaults") or {}).get("curriculum") or "none"
     terms = _read_yaml(_pick(CURRICULA_DIR, curriculum, "curriculum"))
     sim = asdict(SimCfg())
