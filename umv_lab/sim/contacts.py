@@ -4,7 +4,6 @@ from __future__ import annotations
 
 import newton
 import numpy as np
-import torch
 import warp as wp
 
 SENSED_BODIES = ("bike", "head", "front_wheel", "rear_wheel")
@@ -62,7 +61,3 @@ class ContactForces:
             outputs=[self._peak, self._last],
             device=self._peak.device,
         )
-
-    def as_torch_dict(self) -> dict[str, torch.Tensor]:
-        """Peak force per body name, each ``(num_envs,)``."""
-        return {b: self.peak[:, i] for i, b in enumerate(self.bodies)}
