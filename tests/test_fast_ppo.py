@@ -47,23 +47,23 @@ def _cfg(class_name: str, lr: float) -> dict:
     }
 
 
-def _obs(gen: torch.Generator) -> TensorDict:
+def _obs(gen: torch.Generator, device: str = "cpu") -> TensorDict:
     return TensorDict(
         {"actor": torch.randn(N, 7, generator=gen), "critic": torch.randn(N, 9, generator=gen)}, batch_size=[N]
-    )
+    ).to(device)
 
 
-def _rollout_and_update(alg, seed: int) -> dict:
+def _rollout_and_update(alg, seed: int, device: str = "cpu") -> dict:
     gen = torch.Generator().manual_seed(seed)
     torch.manual_seed(seed)  # action sampling and the mini-batch permutation use the global generator
-    obs = _obs(gen)
+    obs = _obs(gen, device)
     with torch.inference_mode():
         for _ in range(STEPS):
             alg.act(obs)
-            obs = _obs(gen)
-            rewards = torch.randn(N, generator=gen)
-            dones = (torch.rand(N, generator=gen) < 0.1).long()
-            time_outs = torch.rand(N, generator=gen) < 0.05
+            obs = _obs(gen, device)
+            rewards = torch.randn(N, generator=gen).to(device)
+            dones = (torch.rand(N, generator=gen) < 0.1).long().to(device)
+            time_outs = (torch.rand(N, generator=gen) < 0.05).to(device)
             alg.process_env_step(obs, rewards, dones, {"time_outs": time_outs})
         alg.compute_returns(obs)
     return alg.update()
@@ -89,3 +89,31 @@ def test_fast_update_matches_stock_rsl_rl(lr):
             assert torch.allclose(p, q, atol=1e-5)
     if lr == 5e-2:
         assert stock.learning_rate < lr, "the adaptive schedule should have lowered the learning rate"
+
+
+@pytest.mark.skipif(not torch.cuda.is_available(), reason="CUDA-graph update needs a GPU")
+def test_graphed_update_matches_the_eager_update_on_cuda():
+    """The CUDA-graph replay of the mini-batch step gives FastPPO's eager losses and parameters."""
+    torch.manual_seed(0)
+    init = _obs(torch.Generator().manual_seed(1)).to("cuda")
+    algs = []
+    for graphed in (False, True):
+        cfg = _cfg("umv_lab.rl.fast_ppo:FastPPO", 5e-2)
+        cfg["algorithm"]["cuda_graph_update"] = graphed
+        algs.append(FastPPO.construct_algorithm(init, _Env(), cfg, "cuda"))
+    eager, graphed = algs
+    graphed.actor.load_state_dict(copy.deepcopy(eager.actor.state_dict()))
+    graphed.critic.load_state_dict(copy.deepcopy(eager.critic.state_dict()))
+    for it in range(4):  # the first update is eager in both; the next three replay the graph
+        a = _rollout_and_update(eager, seed=20 + it, device="cuda")
+        b = _rollout_and_update(graphed, seed=20 + it, device="cuda")
+        for key in ("value", "surrogate", "entropy"):
+            assert b[key] == pytest.approx(a[key], rel=1e-4, abs=1e-6), (key, it)
+        assert graphed.learning_rate == pytest.approx(eager.learning_rate, rel=1e-5)
+        for (name, p), q in zip(eager.actor.named_parameters(), graphed.actor.parameters()):
+            assert torch.allclose(p, q, atol=1e-5), f"actor {name} differs after update {it}"
+        for p, q in zip(eager.critic.parameters(), graphed.critic.parameters()):
+            assert torch.allclose(p, q, atol=1e-5)
+        norm_a, norm_b = eager.actor.obs_normalizer, graphed.actor.obs_normalizer
+        assert torch.allclose(norm_a._std, norm_b._std) and torch.allclose(norm_a._mean, norm_b._mean)
+    assert graphed._graphed is not None and graphed._graphed.graph is not None, "the graph path did not run"

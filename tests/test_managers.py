@@ -118,7 +118,7 @@ def test_actor_noise_is_absent_from_the_critic_copy():
     assert obs["critic"].shape == (2000, 2)
     assert torch.equal(obs["critic"][:, :1], clean), "the critic must see noise-free values"
     noise = obs["actor"] - (env.x + 0).unsqueeze(1).clamp(0, 1500) * 2
-    assert 0 < noise.abs().max() <= 0.2 + 1e-5 and noise.std() > 0.05
+    assert 0 < noise.abs().max() <= 0.2 + 1e-3 and noise.std() > 0.05  # float32 rounding at x ~ 2000
     assert [t["dim"] for t in om.layout("critic")] == [1, 1]
 
 

@@ -228,3 +228,12 @@ def test_obstacles_of_different_heights_support_the_robot_at_their_height():
         sim.step()
     assert sim.robot.root_pos[:, 2] == pytest.approx((tops + UMV.spawn_height).tolist(), abs=0.01)
     assert _wheel_force(sim) == pytest.approx([23.5 * G] * 3, rel=0.05), "each table carries its robot"
+
+
+def test_mass_scale_reaches_mujoco_per_world(fresh_sim):
+    sim = fresh_sim
+    sim.randomizer.set_mass_scale(torch.tensor([False, True, False]), torch.tensor([1.0, 1.1, 1.0]).unsqueeze(1))
+    per_world = sim.solver.mjw_model.body_mass.numpy().reshape(3, -1).sum(1)
+    assert per_world == pytest.approx([23.5, 23.5 * 1.1, 23.5], abs=1e-3)
+    sim.randomizer.set_mass_scale(torch.ones(3, dtype=torch.bool), torch.ones(3, 1))
+    assert sim.solver.mjw_model.body_mass.numpy().reshape(3, -1).sum(1) == pytest.approx([23.5] * 3, abs=1e-3)

@@ -3,7 +3,8 @@
 Options (key=value): ``sim.device`` (cpu), ``num_envs`` (list, default 64,256 on CPU and
 1024,4096,8192 on CUDA), ``task`` (drive), ``steps`` (policy steps timed), ``iterations`` (PPO
 iterations timed), ``eager`` (also time without graph capture, default true for physics),
-``out`` (write the table as JSON).
+``out`` (write the table as JSON), ``profile`` (print the env step's 25 costliest kernels, CUDA only).
+Any other ``key=value`` / ``~key`` argument overrides the task config, as in ``umv train``.
 """
 
 from __future__ import annotations
@@ -27,6 +28,7 @@ OPTIONS = {
     "iterations": 3,
     "eager": True,
     "out": None,
+    "profile": False,
 }
 
 
@@ -34,13 +36,15 @@ def _parse(args: list[str]) -> tuple[str, dict[str, Any]]:
     if not args or args[0] not in MODES:
         raise ConfigError(f"bench: first argument must be one of {', '.join(MODES)}")
     opts = dict(OPTIONS)
+    opts["overrides"] = []
     for a in args[1:]:
-        if "=" not in a:
-            raise ConfigError(f"bench: bad option '{a}'; valid: {', '.join(OPTIONS)} as key=value")
-        k, v = a.split("=", 1)
-        if k not in OPTIONS:
-            raise ConfigError(f"bench: unknown option '{k}'; valid: {', '.join(OPTIONS)}")
-        opts[k] = yaml.safe_load(v)
+        if "=" not in a and not a.startswith("~"):
+            raise ConfigError(f"bench: bad option '{a}'; valid: {', '.join(OPTIONS)} as key=value, or config overrides")
+        k, v = a.split("=", 1) if "=" in a else (a, "")
+        if k in OPTIONS:
+            opts[k] = yaml.safe_load(v)
+        else:
+            opts["overrides"].append(a)
     if opts["num_envs"] is None:
         opts["num_envs"] = [1024, 4096, 8192] if str(opts["sim.device"]).startswith("cuda") else [64, 256]
     if isinstance(opts["num_envs"], int):
@@ -53,22 +57,22 @@ def _sync(device: str) -> None:
         torch.cuda.synchronize()
 
 
-def _cfg(task: str, device: str, n: int, use_graph: bool = True) -> dict[str, Any]:
-    from umv_lab.config.loader import compose_task
+def _cfg(task: str, device: str, n: int, use_graph: bool = True, overrides: list[str] | None = None) -> dict[str, Any]:
+    from umv_lab.config.loader import apply_overrides, compose_task
 
-    cfg = compose_task(task)
+    cfg = apply_overrides(compose_task(task), list(overrides or []))
     cfg["sim"]["device"] = device
     cfg["sim"]["use_graph"] = use_graph
     cfg["env"]["num_envs"] = n
     return cfg
 
 
-def bench_physics(task: str, device: str, n: int, steps: int, use_graph: bool) -> float:
+def bench_physics(task: str, device: str, n: int, steps: int, use_graph: bool, overrides: list[str]) -> float:
     """Policy steps/s of the simulation alone (random setpoints, no managers)."""
     from umv_lab.config.loader import sim_cfg
     from umv_lab.sim.simulation import Simulation
 
-    sim = Simulation(sim_cfg(_cfg(task, device, n, use_graph)), log=False)
+    sim = Simulation(sim_cfg(_cfg(task, device, n, use_graph, overrides)), log=False)
     n_act = len(sim.actuator.joint_names)
     pos = torch.zeros(n, n_act, device=sim.torch_device)
     for _ in range(5):
@@ -82,11 +86,11 @@ def bench_physics(task: str, device: str, n: int, steps: int, use_graph: bool) -
     return n * steps / (time.perf_counter() - t0)
 
 
-def bench_env(task: str, device: str, n: int, steps: int) -> float:
+def bench_env(task: str, device: str, n: int, steps: int, overrides: list[str], profile: bool = False) -> float:
     """Policy steps/s of the full environment step with every manager of ``task``."""
     from umv_lab.envs.factory import make_env
 
-    env = make_env(_cfg(task, device, n), log=False)
+    env = make_env(_cfg(task, device, n, overrides=overrides), log=False)
     act = torch.zeros(n, env.action_manager.action_dim, device=env.device)
     for _ in range(5):
         env.step(act)
@@ -96,18 +100,37 @@ def bench_env(task: str, device: str, n: int, steps: int) -> float:
         for _ in range(steps):
             env.step(act.uniform_(-1, 1))
     _sync(device)
-    return n * steps / (time.perf_counter() - t0)
+    rate = n * steps / (time.perf_counter() - t0)
+    if profile and device.startswith("cuda"):
+        _print_kernel_profile(env, act, steps=20)
+    return rate
 
 
-def bench_ppo(task: str, device: str, n: int, iterations: int) -> float:
-    """Env steps/s of full PPO iterations (collection and update), after one warm-up iteration."""
+def _print_kernel_profile(env: Any, act: torch.Tensor, steps: int) -> None:
+    """GPU time per kernel over ``steps`` env steps (graph replays included), costliest first."""
+    from torch.profiler import ProfilerActivity, profile
+
+    with profile(activities=[ProfilerActivity.CUDA, ProfilerActivity.CPU]) as prof, torch.inference_mode():
+        for _ in range(steps):
+            env.step(act.uniform_(-1, 1))
+        torch.cuda.synchronize()
+    events = [e for e in prof.key_averages() if str(e.device_type).endswith("CUDA")]
+    total = sum(e.self_device_time_total for e in events)
+    count = sum(e.count for e in events) // steps
+    print(f"GPU kernel time per env step: {total / steps / 1e3:.3f} ms in {count} kernels")
+    for e in sorted(events, key=lambda e: -e.self_device_time_total)[:25]:
+        print(f"{e.self_device_time_total / steps:9.1f} us/step {e.count // steps:4d}x  {e.key[:100]}")
+
+
+def bench_ppo(task: str, device: str, n: int, iterations: int, overrides: list[str]) -> float:
+    """Env steps/s of full PPO iterations (collection and update), after two warm-up iterations."""
     from umv_lab.envs.factory import make_env
     from umv_lab.rl.train import make_runner
 
-    cfg = _cfg(task, device, n)
+    cfg = _cfg(task, device, n, overrides=overrides)
     env = make_env(cfg, log=False)
     runner = make_runner(env, cfg, log_dir=None)
-    runner.learn(1)
+    runner.learn(2)  # the first update is eager, the second captures the graphed update
     _sync(device)
     t0 = time.perf_counter()
     runner.learn(iterations)
@@ -131,16 +154,17 @@ def run_bench(args: list[str]) -> int:
 
     device = resolve_device(str(o["sim.device"]))
     rows = []
+    ov = o["overrides"]
     for n in o["num_envs"]:
         row: dict[str, Any] = {"num_envs": n}
         if mode in ("physics", "all"):
-            row["physics_graph"] = bench_physics(o["task"], device, n, o["steps"], True)
+            row["physics_graph"] = bench_physics(o["task"], device, n, o["steps"], True, ov)
             if o["eager"]:
-                row["physics_eager"] = bench_physics(o["task"], device, n, max(o["steps"] // 5, 5), False)
+                row["physics_eager"] = bench_physics(o["task"], device, n, max(o["steps"] // 5, 5), False, ov)
         if mode in ("env", "all"):
-            row["env"] = bench_env(o["task"], device, n, o["steps"])
+            row["env"] = bench_env(o["task"], device, n, o["steps"], ov, bool(o["profile"]))
         if mode in ("ppo", "all"):
-            row["ppo"] = bench_ppo(o["task"], device, n, o["iterations"])
+            row["ppo"] = bench_ppo(o["task"], device, n, o["iterations"], ov)
         if "physics_graph" in row:
             for k in ("env", "ppo"):
                 if k in row:
@@ -148,7 +172,7 @@ def run_bench(args: list[str]) -> int:
         rows.append(row)
         print(json.dumps({k: (round(v, 3) if isinstance(v, float) else v) for k, v in row.items()}), flush=True)
     keys = [k for k in rows[0] if k != "num_envs"]
-    print(f"\nenv-steps/s on {hardware(device)}, task {o['task']}, {device}")
+    print(f"\nenv-steps/s on {hardware(device)}, task {o['task']}, {device}" + (f", overrides {ov}" if ov else ""))
     print("| worlds | " + " | ".join(keys) + " |")
     print("|---" * (len(keys) + 1) + "|")
     for r in rows:
@@ -156,5 +180,6 @@ def run_bench(args: list[str]) -> int:
         print(f"| {r['num_envs']} | " + " | ".join(cells) + " |")
     if o["out"]:
         with open(o["out"], "w") as f:
-            json.dump({"hardware": hardware(device), "device": device, "task": o["task"], "rows": rows}, f, indent=2)
+            info = {"hardware": hardware(device), "device": device, "task": o["task"], "overrides": ov, "rows": rows}
+            json.dump(info, f, indent=2)
     return 0

@@ -25,14 +25,49 @@ def _check_noise(spec: dict[str, Any] | None, where: str) -> None:
         raise ConfigError(f"{where}.noise: {kind} noise needs exactly {sorted(need[kind])}, got {sorted(keys)}")
 
 
-def _noise(x: torch.Tensor, spec: dict[str, Any]) -> torch.Tensor:
-    if spec["type"] == "uniform":
-        return x + torch.empty_like(x).uniform_(spec["low"], spec["high"])
-    return x + spec["mean"] + spec["std"] * torch.randn_like(x)
+class _GroupPost:
+    """A group's noise, clip and scale as per-column vectors: compute -> noise -> clip -> scale in a few kernels.
+
+    Gaussian columns get ``mean + std * randn``, uniform columns ``low + (high - low) * rand``; columns
+    without noise, clip or scale get 0, +-inf and 1.
+    """
+
+    def __init__(self, terms: list[Term], dims: list[int], noise_on: bool, device: torch.device) -> None:
+        def column(per_term: list[float]) -> torch.Tensor:
+            return torch.tensor([v for v, d in zip(per_term, dims) for _ in range(d)], device=device)
+
+        noise = [t.settings["noise"] if noise_on else None for t in terms]
+        gauss = [n is not None and n["type"] == "gaussian" for n in noise]
+        unif = [n is not None and n["type"] == "uniform" for n in noise]
+        self.gauss = any(gauss)
+        self.unif = any(unif)
+        self.offset = column([n["mean"] if g else n["low"] if u else 0.0 for n, g, u in zip(noise, gauss, unif)])
+        self.std = column([n["std"] if g else 0.0 for n, g in zip(noise, gauss)])
+        self.width = column([n["high"] - n["low"] if u else 0.0 for n, u in zip(noise, unif)])
+        clip = [t.settings["clip"] for t in terms]
+        self.clip = any(c is not None for c in clip)
+        inf = float("inf")
+        self.low = column([c[0] if c is not None else -inf for c in clip])
+        self.high = column([c[1] if c is not None else inf for c in clip])
+        scale = [t.settings["scale"] for t in terms]
+        self.scale = column([float(v) if v is not None else 1.0 for v in scale]) if any(scale) else None
+
+    def __call__(self, x: torch.Tensor) -> torch.Tensor:
+        if self.gauss or self.unif:
+            x = x + self.offset
+            if self.gauss:
+                x = x + self.std * torch.randn_like(x)
+            if self.unif:
+                x = x + self.width * torch.rand_like(x)
+        if self.clip:
+            x = torch.clamp(x, self.low, self.high)
+        if self.scale is not None:
+            x = x * self.scale
+        return x
 
 
 class ObservationManager:
-    """Computes each group as one ``(N, D)`` tensor: per term, compute -> noise -> clip -> scale.
+    """Computes each group as one ``(N, D)`` tensor: terms concatenated, then noise -> clip -> scale per column.
 
     Noise is added only in groups with ``enable_noise: true`` (the actor), so an asymmetric critic that
     ``include``s the actor's terms sees them noise-free. Term order is the config order; ``layout``
@@ -70,28 +105,31 @@ class ObservationManager:
             terms.extend(own)
             self.groups[group] = terms
             self.noise_on[group] = bool(gcfg.get("enable_noise", False))
-        self.dims = {g: [self._term(g, t).shape[1] for t in ts] for g, ts in self.groups.items()}
+        raw = self._raw_terms()
+        self.dims = {g: [raw[id(t)].shape[1] for t in ts] for g, ts in self.groups.items()}
+        self._post = {g: _GroupPost(ts, self.dims[g], self.noise_on[g], env.device) for g, ts in self.groups.items()}
 
-    def _term(self, group: str, term: Term) -> torch.Tensor:
-        x = term(self.env).float()
-        if x.dim() == 1:
-            x = x.unsqueeze(1)
-        s = term.settings
-        if self.noise_on[group] and s["noise"] is not None:
-            x = _noise(x, s["noise"])
-        if s["clip"] is not None:
-            x = x.clamp(s["clip"][0], s["clip"][1])
-        if s["scale"] is not None:
-            x = x * s["scale"]
-        return x
+    def _raw_terms(self, groups: list[str] | None = None) -> dict[int, torch.Tensor]:
+        """Each distinct term's value ``(N, d)`` once, keyed by term identity (groups may share terms)."""
+        raw: dict[int, torch.Tensor] = {}
+        for g in groups or list(self.groups):
+            for t in self.groups[g]:
+                if id(t) not in raw:
+                    x = t(self.env).float()
+                    raw[id(t)] = x.unsqueeze(1) if x.dim() == 1 else x
+        return raw
+
+    def _group(self, group: str, raw: dict[int, torch.Tensor]) -> torch.Tensor:
+        return self._post[group](torch.cat([raw[id(t)] for t in self.groups[group]], dim=1))
 
     def compute_group(self, group: str) -> torch.Tensor:
         """The flat observation of ``group`` ``(N, D)``."""
-        return torch.cat([self._term(group, t) for t in self.groups[group]], dim=1)
+        return self._group(group, self._raw_terms([group]))
 
     def compute(self) -> dict[str, torch.Tensor]:
-        """Every group's observation."""
-        return {g: self.compute_group(g) for g in self.groups}
+        """Every group's observation (each term evaluated once, even when groups share it)."""
+        raw = self._raw_terms()
+        return {g: self._group(g, raw) for g in self.groups}
 
     def reset(self, env_mask: torch.Tensor) -> dict[str, torch.Tensor]:
         seen = set()

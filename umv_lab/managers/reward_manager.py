@@ -27,8 +27,15 @@ class RewardManager:
         n, dev = env.num_envs, env.device
         self.names = [t.name for t in self.terms]
         self.weights = {t.name: float(t.settings["weight"]) for t in self.terms}
-        self.episode_sums = {name: torch.zeros(n, device=dev) for name in self.names}
-        self.step_values = {name: torch.zeros(n, device=dev) for name in self.names}
+        self._dt = float(getattr(env, "step_dt", 0.0))  # weights * dt are cached for this dt
+        # one column per term: the step's weighted values and their episode sums (dicts are column views)
+        self._weighted = torch.zeros(n, len(self.names), device=dev)
+        self._sums = torch.zeros(n, len(self.names), device=dev)
+        self._w = torch.tensor([self.weights[k] for k in self.names], device=dev)
+        self._w_dt = self._w * self._dt
+        self._zero = torch.zeros(n, device=dev)
+        self.step_values = dict(zip(self.names, self._weighted.unbind(1)))
+        self.episode_sums = dict(zip(self.names, self._sums.unbind(1)))
         self.reward = torch.zeros(n, device=dev)
         self._stats = LastEpisodeStat(self.names, n, dev)
 
@@ -37,28 +44,31 @@ class RewardManager:
             raise KeyError(f"unknown reward term '{name}'; valid: {', '.join(self.names)}")
         if self.weights[name] != float(weight):
             self.weights[name] = float(weight)
+            i = self.names.index(name)
+            self._w[i] = float(weight)
+            self._w_dt[i] = float(weight) * self._dt
             _invalidate(self.env)
 
     def compute(self, dt: float) -> torch.Tensor:
-        """This step's reward ``(N,)``; also accumulates each term's episode sum."""
-        self.reward.zero_()
-        for t in self.terms:
-            w = self.weights[t.name]
-            if w == 0.0:
-                self.step_values[t.name].zero_()
-                continue
-            value = t(self.env).float() * (w * dt)
-            self.step_values[t.name].copy_(value)
-            self.episode_sums[t.name] += value
-            self.reward += value
+        """This step's reward ``(N,)``; also accumulates each term's episode sum.
+
+        Terms of weight 0 are not evaluated (their column is zero); the rest are stacked and weighted
+        in one go, so the manager adds a handful of kernels whatever the number of terms.
+        """
+        if not self.terms:
+            return self.reward
+        cols = [t(self.env).float() if self.weights[t.name] != 0.0 else self._zero for t in self.terms]
+        if dt != self._dt:  # first call or a new step length (never inside a captured step)
+            self._dt = float(dt)
+            self._w_dt = self._w * self._dt
+        torch.mul(torch.stack(cols, 1), self._w_dt, out=self._weighted)
+        self._sums += self._weighted
+        torch.sum(self._weighted, 1, out=self.reward)
         return self.reward
 
     def reset(self, env_mask: torch.Tensor) -> dict[str, torch.Tensor]:
-        length_s = self.env.max_episode_length_s
-        self._stats.record(env_mask, {n: s / length_s for n, s in self.episode_sums.items()})
-        keep = (~env_mask).float()
-        for s in self.episode_sums.values():
-            s.mul_(keep)
+        self._stats.record(env_mask, self._sums / self.env.max_episode_length_s)
+        self._sums.mul_((~env_mask).float().unsqueeze(1))
         for t in self.terms:
             t.reset(env_mask)
         return {f"Episode_Reward/{n}": v for n, v in self._stats.means().items()}

@@ -90,18 +90,26 @@ def format_table(title: str, header: tuple[str, ...], rows: list[tuple[Any, ...]
 class LastEpisodeStat:
     """Per-env value of each environment's latest finished episode, averaged for logging.
 
-    Updating with a mask needs no host synchronisation, and the logged mean is always defined.
+    All names live in one ``(N, K)`` tensor, so recording and averaging cost a few kernels whatever
+    the number of names. Updating with a mask needs no host synchronisation, and the logged mean is
+    always defined. ``values[name]`` is a column view ``(N,)``.
     """
 
     def __init__(self, names: list[str], num_envs: int, device: torch.device) -> None:
-        self.values = {n: torch.zeros(num_envs, device=device) for n in names}
+        self.names = list(names)
+        self.table = torch.zeros(num_envs, len(self.names), device=device)
+        self.values = dict(zip(self.names, self.table.unbind(1)))
         self.seen = torch.zeros(num_envs, dtype=torch.bool, device=device)
 
-    def record(self, env_mask: torch.Tensor, values: dict[str, torch.Tensor]) -> None:
-        for n, v in values.items():
-            self.values[n].copy_(torch.where(env_mask, v.float(), self.values[n]))
+    def record(self, env_mask: torch.Tensor, values: torch.Tensor | dict[str, torch.Tensor]) -> None:
+        """Store ``values`` (``(N, K)`` in name order, or a dict by name) for the envs in ``env_mask``."""
+        if isinstance(values, dict):
+            values = torch.stack([values[n].float() for n in self.names], 1)
+        self.table.copy_(torch.where(env_mask.unsqueeze(1), values.float(), self.table))
         self.seen |= env_mask
 
     def means(self) -> dict[str, torch.Tensor]:
+        """Mean over envs that finished at least one episode, per name (0-d tensors)."""
         count = self.seen.sum().clamp(min=1)
-        return {n: (v * self.seen).sum() / count for n, v in self.values.items()}
+        means = (self.table * self.seen.unsqueeze(1)).sum(0) / count
+        return dict(zip(self.names, means.unbind()))

@@ -24,7 +24,10 @@ class TerminationManager:
         n, dev = env.num_envs, env.device
         self.names = [t.name for t in self.terms]
         self.enabled = {t.name: bool(t.settings["enabled"]) for t in self.terms}
-        self.values = {t.name: torch.zeros(n, dtype=torch.bool, device=dev) for t in self.terms}
+        self._table = torch.zeros(n, len(self.terms), dtype=torch.bool, device=dev)  # one column per term
+        self.values = dict(zip(self.names, self._table.unbind(1)))
+        self._is_time_out = torch.tensor([bool(t.settings["time_out"]) for t in self.terms], device=dev)
+        self._false = torch.zeros(n, dtype=torch.bool, device=dev)
         self.terminated = torch.zeros(n, dtype=torch.bool, device=dev)
         self.time_outs = torch.zeros(n, dtype=torch.bool, device=dev)
         self._stats = LastEpisodeStat(self.names, n, dev)
@@ -51,21 +54,17 @@ class TerminationManager:
 
     def compute(self) -> torch.Tensor:
         """Evaluate all enabled terms; returns ``dones = terminated | time_outs`` ``(N,)``."""
-        self.terminated.zero_()
-        self.time_outs.zero_()
-        for t in self.terms:
-            v = self.values[t.name]
-            if not self.enabled[t.name]:
-                v.zero_()
-                continue
-            v.copy_(t(self.env))
-            target = self.time_outs if t.settings["time_out"] else self.terminated
-            target |= v
+        if not self.terms:
+            return self.terminated | self.time_outs
+        cols = [t(self.env).bool() if self.enabled[t.name] else self._false for t in self.terms]
+        torch.stack(cols, 1, out=self._table)
+        torch.any(self._table & ~self._is_time_out, 1, out=self.terminated)
+        torch.any(self._table & self._is_time_out, 1, out=self.time_outs)
         self.time_outs &= ~self.terminated
         return self.terminated | self.time_outs
 
     def reset(self, env_mask: torch.Tensor) -> dict[str, torch.Tensor]:
-        self._stats.record(env_mask, self.values)
+        self._stats.record(env_mask, self._table)
         for t in self.terms:
             t.reset(env_mask)
         return {f"Episode_Termination/{n}": v for n, v in self._stats.means().items()}

@@ -19,8 +19,21 @@ def _uniform(n: int, rng: list | tuple, device: torch.device, dims: tuple[int, .
     return torch.empty(n, *dims, device=device).uniform_(float(rng[0]), float(rng[1]))
 
 
-def _zero_or(rng: list | tuple | None, n: int, device: torch.device) -> torch.Tensor:
-    return torch.zeros(n, device=device) if rng is None else _uniform(n, rng, device)
+_BOXES: dict[tuple, tuple[torch.Tensor, torch.Tensor]] = {}
+
+
+def _uniform_columns(n: int, ranges: list, device: torch.device) -> list[torch.Tensor]:
+    """One uniform draw ``(n,)`` per ``[lo, hi]`` in ``ranges`` (``None`` gives zeros), in two kernels.
+
+    The bounds become device tensors on first use (an eager step, before any graph capture) and are cached.
+    """
+    bounds = tuple((0.0, 0.0) if r is None else (float(r[0]), float(r[1])) for r in ranges)
+    key = (bounds, str(device))
+    if key not in _BOXES:
+        lo = torch.tensor([b[0] for b in bounds], device=device)
+        _BOXES[key] = (lo, torch.tensor([b[1] for b in bounds], device=device) - lo)
+    lo, width = _BOXES[key]
+    return list(torch.addcmul(lo, torch.rand(n, len(bounds), device=device), width).unbind(1))
 
 
 def place_robot(
@@ -69,19 +82,21 @@ def reset_robot_state(
     Run it after any event that moves the obstacles.
     """
     n, dev = env.num_envs, env.device
+    joints = list((joint_pos or {}).items())
+    draws = _uniform_columns(n, [x, y, z, roll, pitch, yaw, lin_vel_x] + [rng for _, rng in joints], dev)
+    dx, dy, dz, droll, dpitch, dyaw, dvel = draws[:7]
     q = torch.zeros(n, len(env.robot.joint_names), device=dev)
-    for joint, rng in (joint_pos or {}).items():
-        q[:, env.robot.joint_index(joint)] = _uniform(n, rng, dev)
-    xy = torch.stack((_zero_or(x, n, dev), _zero_or(y, n, dev)), 1)
+    for (joint, _), value in zip(joints, draws[7:]):
+        q[:, env.robot.joint_index(joint)] = value
     place_robot(
         env,
         env_mask,
-        xy,
-        _zero_or(yaw, n, dev),
-        z_offset=_zero_or(z, n, dev),
-        roll=_zero_or(roll, n, dev),
-        pitch=_zero_or(pitch, n, dev),
-        lin_vel_x=_zero_or(lin_vel_x, n, dev),
+        torch.stack((dx, dy), 1),
+        dyaw,
+        z_offset=dz,
+        roll=droll,
+        pitch=dpitch,
+        lin_vel_x=dvel,
         joint_pos=q,
     )
 
@@ -143,7 +158,7 @@ def push_robot(
 ) -> None:
     """Add a velocity kick [m/s] in the bike's heading frame to the bike base (Table S8(D))."""
     n, dev = env.num_envs, env.device
-    kick_b = torch.stack((_uniform(n, lin_vel_x, dev), _uniform(n, lin_vel_y, dev), _zero_or(lin_vel_z, n, dev)), 1)
+    kick_b = torch.stack(_uniform_columns(n, [lin_vel_x, lin_vel_y, lin_vel_z], dev), 1)
     kick_w = quat_rotate(env.robot.root_quat, kick_b)
     qd = env.robot.joint_qd
     qd[:, 0:3] += kick_w * env_mask.unsqueeze(1)

@@ -30,7 +30,7 @@ import torch
 
 from umv_lab.managers.errors import ConfigError
 from umv_lab.managers.registry import register
-from umv_lab.mdp.events import _uniform, _zero_or, place_robot  # noqa: F401  (place_robot re-exported)
+from umv_lab.mdp.events import _uniform, place_robot  # noqa: F401  (place_robot re-exported)
 from umv_lab.sim.scene import BURIED_Z
 
 BOX_DEPTH = 0.5  # m below the ground that every raised box reaches

@@ -6,7 +6,9 @@ cannot queue work ahead. ``FastPPO`` computes the same losses with the learning 
 tensor (the adaptive rule evaluated with ``torch.where``), keeps the loss sums on the device, and
 uses the fused Adam kernel; the only host reads happen once, after the last mini-batch. Acting and
 storage are rsl-rl's own. Select it with ``agent.algorithm.class_name: umv_lab.rl.fast_ppo:FastPPO``.
-Recurrent models, RND, symmetry, mixed precision and multi-GPU runs fall back to rsl-rl's update.
+On CUDA (``cuda_graph_update: true``, the default) every mini-batch step after the first update
+replays as one CUDA graph (``umv_lab/rl/graph_update.py``). Recurrent models, RND, symmetry, mixed
+precision and multi-GPU runs fall back to rsl-rl's update.
 """
 
 from __future__ import annotations
@@ -18,13 +20,17 @@ import torch
 from rsl_rl.algorithms import PPO
 from torch import nn
 
+from umv_lab.rl.graph_update import GraphedMiniBatch
+
 
 class FastPPO(PPO):
     """rsl-rl PPO with a host-sync-free mini-batch loop (same losses, gradients and schedule)."""
 
-    def __init__(self, *args: Any, **kwargs: Any) -> None:
+    def __init__(self, *args: Any, cuda_graph_update: bool = True, **kwargs: Any) -> None:
         super().__init__(*args, **kwargs)
         self._lr = torch.tensor(float(self.learning_rate), device=self.device)
+        self._graphed: GraphedMiniBatch | None = None
+        use_graph = cuda_graph_update and torch.device(self.device).type == "cuda" and self._fast_path()
         params = list(chain(self.actor.parameters(), self.critic.parameters()))
         if isinstance(self.optimizer, torch.optim.Adam) and type(self.optimizer) is torch.optim.Adam:
             defaults = self.optimizer.defaults
@@ -35,10 +41,14 @@ class FastPPO(PPO):
                 eps=defaults["eps"],
                 weight_decay=defaults["weight_decay"],
                 fused=True,
+                capturable=use_graph,
             )
         else:
             for group in self.optimizer.param_groups:
                 group["lr"] = self._lr
+            use_graph = False  # a foreign optimizer may not be capturable
+        self._use_graph = use_graph
+        self._updates = 0
 
     def _fast_path(self) -> bool:
         return not (
@@ -63,6 +73,65 @@ class FastPPO(PPO):
         )
         lr.copy_(new)
 
+    def mini_batch_losses(
+        self, batch: Any, adaptive: bool
+    ) -> tuple[torch.Tensor, torch.Tensor, torch.Tensor, torch.Tensor]:
+        """rsl-rl's PPO loss of one mini-batch (and the adaptive learning-rate step); returns
+        ``(loss, value_loss, surrogate, entropy)``."""
+        self.actor(batch.observations, stochastic_output=True)
+        log_prob = self.actor.get_output_log_prob(batch.actions)
+        values = self.critic(batch.observations)
+        entropy = self.actor.output_entropy.mean()
+        if adaptive:
+            with torch.no_grad():
+                new_params = self.actor.output_distribution_params
+                kl = self.actor.get_kl_divergence(batch.old_distribution_params, new_params)
+                self._adapt_learning_rate(kl.mean())
+        advantages = batch.advantages.squeeze()
+        ratio = torch.exp(log_prob - batch.old_actions_log_prob.squeeze())
+        clipped_ratio = ratio.clamp(1.0 - self.clip_param, 1.0 + self.clip_param)
+        surrogate = torch.maximum(-advantages * ratio, -advantages * clipped_ratio).mean()
+        if self.use_clipped_value_loss:
+            clipped = batch.values + (values - batch.values).clamp(-self.clip_param, self.clip_param)
+            value_loss = torch.maximum((values - batch.returns).square(), (clipped - batch.returns).square()).mean()
+        else:
+            value_loss = (batch.returns - values).square().mean()
+        loss = surrogate + self.value_loss_coef * value_loss - self.entropy_coef * entropy
+        return loss, value_loss, surrogate, entropy
+
+    def descend(self, loss: torch.Tensor) -> None:
+        """Backward, per-network gradient clipping and the optimizer step (gradients must be zero or None)."""
+        loss.backward()
+        nn.utils.clip_grad_norm_(self.actor.parameters(), self.max_grad_norm)
+        nn.utils.clip_grad_norm_(self.critic.parameters(), self.max_grad_norm)
+        self.optimizer.step()
+
+    def _eager_losses(self, adaptive: bool) -> torch.Tensor:
+        sums = torch.zeros(3, device=self.device)
+        count = 0
+        for batch in self.storage.mini_batch_generator(self.num_mini_batches, self.num_learning_epochs):
+            self.optimizer.zero_grad()
+            loss, value_loss, surrogate, entropy = self.mini_batch_losses(batch, adaptive)
+            self.descend(loss)
+            sums += torch.stack((value_loss.detach(), surrogate.detach(), entropy.detach()))
+            count += 1
+        return sums / max(count, 1)
+
+    def _graphed_losses(self, adaptive: bool) -> torch.Tensor | None:
+        """The update as CUDA-graph replays (after the first, eager update has created the optimizer state);
+        None if the capture fails, which then switches the graph off for good."""
+        if self._graphed is None:
+            self._graphed = GraphedMiniBatch(self)
+        try:
+            return self._graphed.run(adaptive)
+        except RuntimeError as e:  # keep training: a failed capture has changed nothing
+            if self._graphed.graph is not None:
+                raise
+            print(f"[umv_lab] CUDA-graph capture of the PPO update failed, updating eagerly: {e}")
+            self._use_graph, self._graphed = False, None
+            self.optimizer.zero_grad(set_to_none=True)
+            return None
+
     def update(self) -> dict[str, float]:
         """One PPO update over the stored rollout; returns the mean losses."""
         if not self._fast_path():
@@ -70,41 +139,24 @@ class FastPPO(PPO):
             out = super().update()
             self._lr.fill_(float(self.learning_rate))
             return out
-        sums = torch.zeros(3, device=self.device)
-        count = 0
         adaptive = self.desired_kl is not None and self.schedule == "adaptive"
-        for batch in self.storage.mini_batch_generator(self.num_mini_batches, self.num_learning_epochs):
-            self.actor(batch.observations, stochastic_output=True)
-            log_prob = self.actor.get_output_log_prob(batch.actions)
-            values = self.critic(batch.observations)
-            entropy = self.actor.output_entropy.mean()
-            if adaptive:
-                with torch.no_grad():
-                    new_params = self.actor.output_distribution_params
-                    kl = self.actor.get_kl_divergence(batch.old_distribution_params, new_params)
-                    self._adapt_learning_rate(kl.mean())
-            advantages = batch.advantages.squeeze()
-            ratio = torch.exp(log_prob - batch.old_actions_log_prob.squeeze())
-            clipped_ratio = ratio.clamp(1.0 - self.clip_param, 1.0 + self.clip_param)
-            surrogate = torch.maximum(-advantages * ratio, -advantages * clipped_ratio).mean()
-            if self.use_clipped_value_loss:
-                clipped = batch.values + (values - batch.values).clamp(-self.clip_param, self.clip_param)
-                value_loss = torch.maximum((values - batch.returns).square(), (clipped - batch.returns).square()).mean()
-            else:
-                value_loss = (batch.returns - values).square().mean()
-            loss = surrogate + self.value_loss_coef * value_loss - self.entropy_coef * entropy
-            self.optimizer.zero_grad()
-            loss.backward()
-            nn.utils.clip_grad_norm_(self.actor.parameters(), self.max_grad_norm)
-            nn.utils.clip_grad_norm_(self.critic.parameters(), self.max_grad_norm)
-            self.optimizer.step()
-            sums += torch.stack((value_loss.detach(), surrogate.detach(), entropy.detach()))
-            count += 1
+        means = self._graphed_losses(adaptive) if self._use_graph and self._updates > 0 else None
+        if means is None and self._use_graph:  # warm-up before capture, on a side stream as capture asks
+            side = torch.cuda.Stream(device=self.device)
+            side.wait_stream(torch.cuda.current_stream(self.device))
+            with torch.cuda.stream(side):
+                means = self._eager_losses(adaptive)
+            torch.cuda.current_stream(self.device).wait_stream(side)
+        elif means is None:
+            means = self._eager_losses(adaptive)
+        self._updates += 1
         obs = self.storage.observations.flatten(0, 1)
         self.actor.update_normalization(obs)
         self.critic.update_normalization(obs)
+        if self._graphed is not None:
+            self._graphed.restore_buffers()
         self.storage.clear()
-        value, surrogate_mean, entropy_mean = (sums / max(count, 1)).tolist()  # the one host read
+        value, surrogate_mean, entropy_mean = means.tolist()  # the one host read
         self.learning_rate = float(self._lr)
         return {"value": value, "surrogate": surrogate_mean, "entropy": entropy_mean}
 
@@ -116,4 +168,6 @@ class FastPPO(PPO):
         for group in self.optimizer.param_groups:
             group["lr"] = self._lr
         self.learning_rate = float(self._lr)
+        if self._graphed is not None:  # new optimizer state tensors: capture again
+            self._graphed.invalidate()
         return out

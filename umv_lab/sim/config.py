@@ -27,3 +27,7 @@ class SimCfg:
     solver_iterations: int = 20
     ls_iterations: int = 10
     ground_friction: float = 1.0
+    # Mass/CoM randomisation: false pushes only the per-world masses, CoMs and inertias to MuJoCo-Warp and
+    # keeps its derived constants (invweight0, subtree mass: constraint regularisation) at their nominal
+    # values; true recomputes them (set_const) on every reset, which costs ~150 kernel launches a step.
+    recompute_inertial_constants: bool = False

@@ -3,7 +3,9 @@
 Each setter changes only the worlds in ``env_mask (N,)`` (values cover all N worlds; rows of other
 worlds are ignored, so no host synchronisation is needed) and notifies the solver with the right
 ``newton.ModelFlags``, so the change reaches MuJoCo-Warp's per-world model and the captured graph,
-which reads the same arrays. Nominal values are kept so that scales never compound across resets.
+which reads the same arrays. Mass and CoM changes skip MuJoCo's derived constants unless
+``SimCfg.recompute_inertial_constants`` (see ``Simulation.notify_inertial``). Nominal values are
+kept so that scales never compound across resets.
 """
 
 from __future__ import annotations
@@ -60,12 +62,12 @@ class PhysicsRandomizer:
         self._inv_mass.copy_(_where(env_mask, inv_mass, self._inv_mass))
         self._inertia.copy_(_where(env_mask, inertia, self._inertia))
         self._inv_inertia.copy_(_where(env_mask, torch.linalg.inv_ex(inertia).inverse, self._inv_inertia))
-        self.sim.notify(newton.ModelFlags.BODY_INERTIAL_PROPERTIES)
+        self.sim.notify_inertial()
 
     def set_com_offset(self, env_mask: torch.Tensor, offset: torch.Tensor) -> None:
         """Shift link centres of mass by ``offset (N, B, 3)`` [m] from their nominal positions."""
         self._com.copy_(_where(env_mask, self.nominal_com + offset, self._com))
-        self.sim.notify(newton.ModelFlags.BODY_INERTIAL_PROPERTIES)
+        self.sim.notify_inertial()
 
     def set_motor_strength(self, env_mask: torch.Tensor, scale: torch.Tensor) -> None:
         """Scale actuator torque (command and limit) by ``scale (N, A)``."""

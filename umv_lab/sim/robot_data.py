@@ -31,6 +31,7 @@ class RobotData:
         self.coord_idx = torch.tensor([layout.coord_index[j] for j in layout.joint_names], device=dev)
         self.dof_idx = torch.tensor([layout.dof_index[j] for j in layout.joint_names], device=dev)
         self.gravity_w = torch.tensor([0.0, 0.0, -1.0], device=dev).expand(num_envs, 3)
+        self._quat_inv = torch.zeros(num_envs, 1, 4, device=dev)
         root = layout.root_body
         # views (always current) and persistent buffers for derived quantities: refresh() writes in place,
         # so a captured step and eager code read the same tensors
@@ -40,9 +41,10 @@ class RobotData:
         self.root_ang_vel_w = self.body_qd[:, root, 3:6]
         self.body_pos = self.body_q[..., :3]
         self.body_quat = self.body_q[..., 3:7]
-        self.root_lin_vel_b = torch.zeros(num_envs, 3, device=dev)
-        self.root_ang_vel_b = torch.zeros(num_envs, 3, device=dev)
-        self.projected_gravity = torch.zeros(num_envs, 3, device=dev)
+        self._frame_b = torch.zeros(num_envs, 3, 3, device=dev)  # lin vel, ang vel, gravity in the bike frame
+        self.root_lin_vel_b = self._frame_b[:, 0]
+        self.root_ang_vel_b = self._frame_b[:, 1]
+        self.projected_gravity = self._frame_b[:, 2]
         self.joint_pos = torch.zeros(num_envs, len(layout.joint_names), device=dev)
         self.joint_vel = torch.zeros_like(self.joint_pos)
         self.refresh()
@@ -63,8 +65,7 @@ class RobotData:
 
     def refresh(self) -> None:
         """Recompute derived quantities from the views (call after each physics step or reset)."""
-        self.root_lin_vel_b.copy_(quat_rotate_inverse(self.root_quat, self.root_lin_vel_w))
-        self.root_ang_vel_b.copy_(quat_rotate_inverse(self.root_quat, self.root_ang_vel_w))
-        self.projected_gravity.copy_(quat_rotate_inverse(self.root_quat, self.gravity_w))
+        world = torch.stack((self.root_lin_vel_w, self.root_ang_vel_w, self.gravity_w), 1)
+        self._frame_b.copy_(quat_rotate_inverse(self.root_quat.unsqueeze(1), world))  # one batched rotation
         torch.index_select(self.joint_q, 1, self.coord_idx, out=self.joint_pos)
         torch.index_select(self.joint_qd, 1, self.dof_idx, out=self.joint_vel)

@@ -219,7 +219,19 @@ class Simulation:
 
     def nonfinite_envs(self) -> torch.Tensor:
         """Bool mask ``(num_envs,)`` of worlds whose state holds NaN or Inf."""
-        return ~(torch.isfinite(self.robot.joint_q).all(1) & torch.isfinite(self.robot.joint_qd).all(1))
+        return ~torch.isfinite(self.robot.joint_q.sum(1) + self.robot.joint_qd.sum(1))  # NaN/Inf survive a sum
+
+    def notify_inertial(self) -> None:
+        """Push changed body masses, CoMs and inertias (``model.body_*``) to the solver.
+
+        Unless ``cfg.recompute_inertial_constants``, only the per-world mass, CoM and inertia are copied
+        (Newton's own two kernels); MuJoCo's derived constants keep their nominal values (see SimCfg).
+        """
+        fast = getattr(self.solver, "_update_model_inertial_properties", None)  # newton 1.8 (pinned)
+        if self.cfg.recompute_inertial_constants or fast is None:
+            self.notify(newton.ModelFlags.BODY_INERTIAL_PROPERTIES)
+        else:
+            self._launch_captured("inertial", fast)
 
     def notify(self, flags: int) -> None:
         """Tell the solver that model arrays changed (``newton.ModelFlags``)."""
