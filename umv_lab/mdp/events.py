@@ -25,11 +25,14 @@ _BOXES: dict[tuple, tuple[torch.Tensor, torch.Tensor]] = {}
 def _uniform_columns(n: int, ranges: list, device: torch.device) -> list[torch.Tensor]:
     """One uniform draw ``(n,)`` per ``[lo, hi]`` in ``ranges`` (``None`` gives zeros), in two kernels.
 
-    The bounds become device tensors on first use (an eager step, before any graph capture) and are cached.
+    The bounds become device tensors on first use outside a CUDA-graph capture and are cached.
     """
     bounds = tuple((0.0, 0.0) if r is None else (float(r[0]), float(r[1])) for r in ranges)
     key = (bounds, str(device))
     if key not in _BOXES:
+        if torch.device(device).type == "cuda" and torch.cuda.is_current_stream_capturing():
+            # no host-to-device copy inside a capture: draw column by column (new ranges after a curriculum step)
+            return [torch.empty(n, device=device).uniform_(lo, hi) for lo, hi in bounds]
         lo = torch.tensor([b[0] for b in bounds], device=device)
         _BOXES[key] = (lo, torch.tensor([b[1] for b in bounds], device=device) - lo)
     lo, width = _BOXES[key]
