@@ -117,3 +117,46 @@ def test_graphed_update_matches_the_eager_update_on_cuda():
         norm_a, norm_b = eager.actor.obs_normalizer, graphed.actor.obs_normalizer
         assert torch.allclose(norm_a._std, norm_b._std) and torch.allclose(norm_a._mean, norm_b._mean)
     assert graphed._graphed is not None and graphed._graphed.graph is not None, "the graph path did not run"
+
+
+class _EagerGraph:
+    """Stands in for a captured CUDA graph on the CPU: ``replay`` runs the captured step eagerly."""
+
+    def __init__(self, step):
+        self.replay = step
+
+
+def test_graph_replay_driver_matches_the_eager_loop(monkeypatch):
+    """The replay driver (one permutation for all epochs, indices copied in per mini-batch, gather from the
+    flattened storage, loss sums on the device) gives the eager loop's update. The CUDA capture itself is
+    replaced by an eager stand-in; the GPU test above checks the capture and the buffer re-pointing."""
+    from umv_lab.rl import graph_update
+
+    def capture(self, adaptive):
+        alg = self.alg
+        self._buffers = []
+
+        def step():
+            alg.optimizer.zero_grad(set_to_none=False)  # a replay overwrites the graph-owned gradients
+            loss, value_loss, surrogate, entropy = alg.mini_batch_losses(self._batch(), adaptive)
+            alg.descend(loss)
+            self.sums += torch.stack((value_loss.detach(), surrogate.detach(), entropy.detach()))
+
+        self.graph = _EagerGraph(step)
+
+    monkeypatch.setattr(graph_update.GraphedMiniBatch, "_capture", capture)
+    torch.manual_seed(0)
+    init = _obs(torch.Generator().manual_seed(1))
+    eager = FastPPO.construct_algorithm(init, _Env(), _cfg("umv_lab.rl.fast_ppo:FastPPO", 5e-2), "cpu")
+    driven = FastPPO.construct_algorithm(init, _Env(), _cfg("umv_lab.rl.fast_ppo:FastPPO", 5e-2), "cpu")
+    driven.actor.load_state_dict(copy.deepcopy(eager.actor.state_dict()))
+    driven.critic.load_state_dict(copy.deepcopy(eager.critic.state_dict()))
+    driven._use_graph = True  # on the CPU only through the stand-in
+    for it in range(3):
+        a = _rollout_and_update(eager, seed=30 + it)
+        b = _rollout_and_update(driven, seed=30 + it)
+        assert a == pytest.approx(b, rel=1e-6), it
+        for p, q in zip(eager.actor.parameters(), driven.actor.parameters()):
+            assert torch.equal(p, q), f"parameters differ after update {it}"
+        assert torch.equal(eager.actor.obs_normalizer._std, driven.actor.obs_normalizer._std)
+    assert driven._graphed is not None and driven._graphed.graph is not None, "the replay driver did not run"

@@ -141,8 +141,8 @@ class FastPPO(PPO):
             return out
         adaptive = self.desired_kl is not None and self.schedule == "adaptive"
         means = self._graphed_losses(adaptive) if self._use_graph and self._updates > 0 else None
-        if means is None and self._use_graph:  # warm-up before capture, on a side stream as capture asks
-            side = torch.cuda.Stream(device=self.device)
+        if means is None and self._use_graph and torch.device(self.device).type == "cuda":
+            side = torch.cuda.Stream(device=self.device)  # warm-up before capture, on a side stream as capture asks
             side.wait_stream(torch.cuda.current_stream(self.device))
             with torch.cuda.stream(side):
                 means = self._eager_losses(adaptive)
