@@ -138,9 +138,7 @@ def test_graph_replay_driver_matches_the_eager_loop(monkeypatch):
 
         def step():
             alg.optimizer.zero_grad(set_to_none=False)  # a replay overwrites the graph-owned gradients
-            loss, value_loss, surrogate, entropy = alg.mini_batch_losses(self._batch(), adaptive)
-            alg.descend(loss)
-            self.sums += torch.stack((value_loss.detach(), surrogate.detach(), entropy.detach()))
+            self.sums += alg.train_mini_batch(self._batch(), adaptive)
 
         self.graph = _EagerGraph(step)
 

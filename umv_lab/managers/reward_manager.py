@@ -31,22 +31,22 @@ class RewardManager:
         # one column per term: the step's weighted values and their episode sums (dicts are column views)
         self._weighted = torch.zeros(n, len(self.names), device=dev)
         self._sums = torch.zeros(n, len(self.names), device=dev)
-        self._w = torch.tensor([self.weights[k] for k in self.names], device=dev)
-        self._w_dt = self._w * self._dt
+        self._w_dt = self._weights_times(self._dt)
         self._zero = torch.zeros(n, device=dev)
         self.step_values = dict(zip(self.names, self._weighted.unbind(1)))
         self.episode_sums = dict(zip(self.names, self._sums.unbind(1)))
         self.reward = torch.zeros(n, device=dev)
         self._stats = LastEpisodeStat(self.names, n, dev)
 
+    def _weights_times(self, dt: float) -> torch.Tensor:
+        return torch.tensor([self.weights[k] * dt for k in self.names], device=self.env.device)
+
     def set_weight(self, name: str, weight: float) -> None:
         if name not in self.weights:
             raise KeyError(f"unknown reward term '{name}'; valid: {', '.join(self.names)}")
         if self.weights[name] != float(weight):
             self.weights[name] = float(weight)
-            i = self.names.index(name)
-            self._w[i] = float(weight)
-            self._w_dt[i] = float(weight) * self._dt
+            self._w_dt[self.names.index(name)] = float(weight) * self._dt
             _invalidate(self.env)
 
     def compute(self, dt: float) -> torch.Tensor:
@@ -58,9 +58,9 @@ class RewardManager:
         if not self.terms:
             return self.reward
         cols = [t(self.env).float() if self.weights[t.name] != 0.0 else self._zero for t in self.terms]
-        if dt != self._dt:  # first call or a new step length (never inside a captured step)
+        if dt != self._dt:  # a new step length (never inside a captured step)
             self._dt = float(dt)
-            self._w_dt = self._w * self._dt
+            self._w_dt = self._weights_times(self._dt)
         torch.mul(torch.stack(cols, 1), self._w_dt, out=self._weighted)
         self._sums += self._weighted
         torch.sum(self._weighted, 1, out=self.reward)

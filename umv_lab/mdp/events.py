@@ -11,6 +11,7 @@ from typing import Any
 import torch
 
 from umv_lab.managers.registry import register
+from umv_lab.mdp.indexing import cached_tensor, is_cached
 from umv_lab.robot import params as robot_params
 from umv_lab.utils.math import quat_from_euler_xyz, quat_rotate
 
@@ -19,24 +20,19 @@ def _uniform(n: int, rng: list | tuple, device: torch.device, dims: tuple[int, .
     return torch.empty(n, *dims, device=device).uniform_(float(rng[0]), float(rng[1]))
 
 
-_BOXES: dict[tuple, tuple[torch.Tensor, torch.Tensor]] = {}
+def _uniform_columns(env: Any, ranges: list) -> list[torch.Tensor]:
+    """One uniform draw ``(N,)`` per ``[lo, hi]`` in ``ranges`` (``None`` gives zeros), in two kernels.
 
-
-def _uniform_columns(n: int, ranges: list, device: torch.device) -> list[torch.Tensor]:
-    """One uniform draw ``(n,)`` per ``[lo, hi]`` in ``ranges`` (``None`` gives zeros), in two kernels.
-
-    The bounds become device tensors on first use outside a CUDA-graph capture and are cached.
+    The bounds are a cached device tensor (``cached_tensor``), built on first use outside a CUDA-graph capture.
     """
+    n, dev = env.num_envs, env.device
     bounds = tuple((0.0, 0.0) if r is None else (float(r[0]), float(r[1])) for r in ranges)
-    key = (bounds, str(device))
-    if key not in _BOXES:
-        if torch.device(device).type == "cuda" and torch.cuda.is_current_stream_capturing():
-            # no host-to-device copy inside a capture: draw column by column (new ranges after a curriculum step)
-            return [torch.empty(n, device=device).uniform_(lo, hi) for lo, hi in bounds]
-        lo = torch.tensor([b[0] for b in bounds], device=device)
-        _BOXES[key] = (lo, torch.tensor([b[1] for b in bounds], device=device) - lo)
-    lo, width = _BOXES[key]
-    return list(torch.addcmul(lo, torch.rand(n, len(bounds), device=device), width).unbind(1))
+    key = ("uniform", bounds)
+    if not is_cached(env, key) and dev.type == "cuda" and torch.cuda.is_current_stream_capturing():
+        # no host-to-device copy inside a capture: draw column by column (new ranges after a curriculum step)
+        return [_uniform(n, b, dev) for b in bounds]
+    lo_width = cached_tensor(env, key, lambda: [[lo for lo, _ in bounds], [hi - lo for lo, hi in bounds]], torch.float)
+    return list(torch.addcmul(lo_width[0], torch.rand(n, len(bounds), device=dev), lo_width[1]).unbind(1))
 
 
 def place_robot(
@@ -86,7 +82,7 @@ def reset_robot_state(
     """
     n, dev = env.num_envs, env.device
     joints = list((joint_pos or {}).items())
-    draws = _uniform_columns(n, [x, y, z, roll, pitch, yaw, lin_vel_x] + [rng for _, rng in joints], dev)
+    draws = _uniform_columns(env, [x, y, z, roll, pitch, yaw, lin_vel_x] + [rng for _, rng in joints])
     dx, dy, dz, droll, dpitch, dyaw, dvel = draws[:7]
     q = torch.zeros(n, len(env.robot.joint_names), device=dev)
     for (joint, _), value in zip(joints, draws[7:]):
@@ -160,8 +156,7 @@ def push_robot(
     env: Any, env_mask: torch.Tensor, lin_vel_x: list, lin_vel_y: list, lin_vel_z: list | None = None
 ) -> None:
     """Add a velocity kick [m/s] in the bike's heading frame to the bike base (Table S8(D))."""
-    n, dev = env.num_envs, env.device
-    kick_b = torch.stack(_uniform_columns(n, [lin_vel_x, lin_vel_y, lin_vel_z], dev), 1)
+    kick_b = torch.stack(_uniform_columns(env, [lin_vel_x, lin_vel_y, lin_vel_z]), 1)
     kick_w = quat_rotate(env.robot.root_quat, kick_b)
     qd = env.robot.joint_qd
     qd[:, 0:3] += kick_w * env_mask.unsqueeze(1)

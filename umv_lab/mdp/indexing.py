@@ -1,8 +1,9 @@
-"""Column indices of named joints, actuators and contact bodies as cached device tensors.
+"""Constant device tensors built once per environment: column indices of named joints, actuators and
+contact bodies, and any other per-term constant (``cached_tensor``).
 
 Indexing a tensor with a Python list makes torch copy the list to the device on every call, which
 costs a host-to-device transfer per term and breaks CUDA-graph capture; these helpers build each
-index tensor once per environment.
+tensor once per environment.
 """
 
 from __future__ import annotations
@@ -12,24 +13,30 @@ from typing import Any
 import torch
 
 
-def _cached(env: Any, key: tuple, build: Any) -> torch.Tensor:
+def cached_tensor(env: Any, key: tuple, build: Any, dtype: torch.dtype = torch.long) -> torch.Tensor:
+    """``torch.tensor(build())`` on ``env.device``, built on the first call with ``key`` and kept."""
     cache = env.__dict__.setdefault("_index_cache", {})
     if key not in cache:
-        cache[key] = torch.tensor(build(), dtype=torch.long, device=env.device)
+        cache[key] = torch.tensor(build(), dtype=dtype, device=env.device)
     return cache[key]
+
+
+def is_cached(env: Any, key: tuple) -> bool:
+    """Whether ``cached_tensor`` already holds ``key`` (building one inside a CUDA-graph capture would fail)."""
+    return key in env.__dict__.get("_index_cache", {})
 
 
 def joint_columns(env: Any, joints: list | tuple) -> torch.Tensor:
     """Columns of ``joints`` in ``env.robot.joint_pos``/``joint_vel``."""
-    return _cached(env, ("joint", *joints), lambda: [env.robot.joint_index(j) for j in joints])
+    return cached_tensor(env, ("joint", *joints), lambda: [env.robot.joint_index(j) for j in joints])
 
 
 def actuator_columns(env: Any, joints: list | tuple) -> torch.Tensor:
     """Columns of ``joints`` in the actuator tensors and the processed actions (action order)."""
     names = env.sim.actuator.joint_names
-    return _cached(env, ("actuator", *joints), lambda: [names.index(j) for j in joints])
+    return cached_tensor(env, ("actuator", *joints), lambda: [names.index(j) for j in joints])
 
 
 def contact_columns(env: Any, bodies: list | tuple) -> torch.Tensor:
     """Columns of ``bodies`` in ``env.sim.contacts.peak``."""
-    return _cached(env, ("contact", *bodies), lambda: [env.sim.contacts.column(b) for b in bodies])
+    return cached_tensor(env, ("contact", *bodies), lambda: [env.sim.contacts.column(b) for b in bodies])

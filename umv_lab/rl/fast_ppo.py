@@ -13,6 +13,8 @@ precision and multi-GPU runs fall back to rsl-rl's update.
 
 from __future__ import annotations
 
+from collections.abc import Iterator
+from contextlib import contextmanager
 from itertools import chain
 from typing import Any
 
@@ -73,11 +75,9 @@ class FastPPO(PPO):
         )
         lr.copy_(new)
 
-    def mini_batch_losses(
-        self, batch: Any, adaptive: bool
-    ) -> tuple[torch.Tensor, torch.Tensor, torch.Tensor, torch.Tensor]:
-        """rsl-rl's PPO loss of one mini-batch (and the adaptive learning-rate step); returns
-        ``(loss, value_loss, surrogate, entropy)``."""
+    def train_mini_batch(self, batch: Any, adaptive: bool) -> torch.Tensor:
+        """One optimisation step on ``batch`` with rsl-rl's PPO loss (and the adaptive learning-rate step);
+        gradients must be zero or None. Returns ``(value_loss, surrogate, entropy)`` ``(3,)``, detached."""
         self.actor(batch.observations, stochastic_output=True)
         log_prob = self.actor.get_output_log_prob(batch.actions)
         values = self.critic(batch.observations)
@@ -97,25 +97,32 @@ class FastPPO(PPO):
         else:
             value_loss = (batch.returns - values).square().mean()
         loss = surrogate + self.value_loss_coef * value_loss - self.entropy_coef * entropy
-        return loss, value_loss, surrogate, entropy
-
-    def descend(self, loss: torch.Tensor) -> None:
-        """Backward, per-network gradient clipping and the optimizer step (gradients must be zero or None)."""
         loss.backward()
         nn.utils.clip_grad_norm_(self.actor.parameters(), self.max_grad_norm)
         nn.utils.clip_grad_norm_(self.critic.parameters(), self.max_grad_norm)
         self.optimizer.step()
+        return torch.stack((value_loss.detach(), surrogate.detach(), entropy.detach()))
 
     def _eager_losses(self, adaptive: bool) -> torch.Tensor:
         sums = torch.zeros(3, device=self.device)
         count = 0
         for batch in self.storage.mini_batch_generator(self.num_mini_batches, self.num_learning_epochs):
             self.optimizer.zero_grad()
-            loss, value_loss, surrogate, entropy = self.mini_batch_losses(batch, adaptive)
-            self.descend(loss)
-            sums += torch.stack((value_loss.detach(), surrogate.detach(), entropy.detach()))
+            sums += self.train_mini_batch(batch, adaptive)
             count += 1
         return sums / max(count, 1)
+
+    @contextmanager
+    def _warmup_stream(self) -> Iterator[None]:
+        """Where the eager update runs: a side stream before a CUDA-graph capture (as capture asks), else here."""
+        if not (self._use_graph and torch.device(self.device).type == "cuda"):
+            yield
+            return
+        side = torch.cuda.Stream(device=self.device)
+        side.wait_stream(torch.cuda.current_stream(self.device))
+        with torch.cuda.stream(side):
+            yield
+        torch.cuda.current_stream(self.device).wait_stream(side)
 
     def _graphed_losses(self, adaptive: bool) -> torch.Tensor | None:
         """The update as CUDA-graph replays (after the first, eager update has created the optimizer state);
@@ -141,14 +148,9 @@ class FastPPO(PPO):
             return out
         adaptive = self.desired_kl is not None and self.schedule == "adaptive"
         means = self._graphed_losses(adaptive) if self._use_graph and self._updates > 0 else None
-        if means is None and self._use_graph and torch.device(self.device).type == "cuda":
-            side = torch.cuda.Stream(device=self.device)  # warm-up before capture, on a side stream as capture asks
-            side.wait_stream(torch.cuda.current_stream(self.device))
-            with torch.cuda.stream(side):
+        if means is None:
+            with self._warmup_stream():
                 means = self._eager_losses(adaptive)
-            torch.cuda.current_stream(self.device).wait_stream(side)
-        elif means is None:
-            means = self._eager_losses(adaptive)
         self._updates += 1
         obs = self.storage.observations.flatten(0, 1)
         self.actor.update_normalization(obs)

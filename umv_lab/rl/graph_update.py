@@ -63,9 +63,7 @@ class GraphedMiniBatch:
         ]
         graph = torch.cuda.CUDAGraph()
         with torch.cuda.graph(graph, capture_error_mode="thread_local"):
-            loss, value_loss, surrogate, entropy = alg.mini_batch_losses(self._batch(), adaptive)
-            alg.descend(loss)
-            self.sums += torch.stack((value_loss.detach(), surrogate.detach(), entropy.detach()))
+            self.sums += alg.train_mini_batch(self._batch(), adaptive)
         self.graph = graph
 
     def restore_buffers(self) -> None:
