@@ -19,7 +19,7 @@ echo "train exit code $?" | tee -a "$out/train.log"
 run=$(ls -td /tmp/runs/"$task"/*/ | head -1)
 echo "run dir: $run" | tee -a "$out/train.log"
 cp "$run/config.yaml" "$out/"
-last=$(ls "$run"/model_*.pt | sort -t_ -k2 -n | tail -1); cp "$last" "$out/"
+last=$(ls "$run"/model_*.pt | sort -V | tail -1); cp "$last" "$out/"
 tar czf "$out/events.tgz" -C "$run" $(cd "$run" && ls events.out.tfevents.*)
 grep -E "Learning iteration|Steps per second|Mean reward|Mean episode length|error_|success|terrain_level|Collection time|Learning time" \
   "$out/train.log" | tail -14 | sed "s/^/[$task] /"

@@ -110,7 +110,7 @@ agent:                          # Tables S11, S12 (SE2 twist tracking)
     obs_normalization: true
   algorithm:
     class_name: umv_lab.rl.fast_ppo:FastPPO   # rsl-rl PPO, sync-free update (same maths: tests/test_fast_ppo.py)
-    cuda_graph_update: true     # on CUDA, replay each mini-batch step as a CUDA graph (umv_lab/rl/graph_update.py)
+    cuda_graph_update: false    # experimental: replay each mini-batch step as a CUDA graph (rl/graph_update.py); its capture failed on an H200 (docs/benchmarks.md)
     value_loss_coef: 1.0
     use_clipped_value_loss: true
     clip_param: 0.2

@@ -15,6 +15,8 @@ from typing import Any
 import torch
 import warp as wp
 
+from umv_lab.utils.cuda_graphs import capture
+
 
 class StepGraph:
     """Captures and replays ``env._physics_phase`` and ``env._reset_phase`` on CUDA."""
@@ -24,7 +26,7 @@ class StepGraph:
     def __init__(self, env: Any) -> None:
         self.env = env
         self.stream = env.sim.torch_stream
-        self.pool = torch.cuda.graph_pool_handle()
+        self.pool = None  # a fresh memory pool per capture (see _capture)
         self.action = torch.zeros(env.num_envs, env.action_manager.action_dim, device=env.device)
         self.graphs: tuple[torch.cuda.CUDAGraph, torch.cuda.CUDAGraph] | None = None
         self.log_keys: list[str] = []
@@ -41,7 +43,7 @@ class StepGraph:
         graph = torch.cuda.CUDAGraph()
         env.sim.inline_launches = True
         try:
-            with torch.cuda.graph(graph, pool=self.pool, stream=self.stream, capture_error_mode="thread_local"):
+            with capture(graph, pool=self.pool, stream=self.stream):
                 wp.capture_begin(device=env.sim.device, stream=env.sim.warp_stream, external=True)
                 try:
                     fn()
@@ -60,6 +62,9 @@ class StepGraph:
     def _capture(self) -> None:
         env = self.env
         torch.cuda.synchronize(env.device)
+        # A new pool each time: once the previous graphs are released their pool is gone, and capturing
+        # into its handle again trips an allocator assertion (it did after a reward-curriculum change).
+        self.pool = torch.cuda.graph_pool_handle()
         physics = self._capture_phase(lambda: env._physics_phase(self.action))
         reset = self._capture_phase(self._reset_and_pack)
         self.graphs = (physics, reset)

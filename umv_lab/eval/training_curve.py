@@ -14,12 +14,17 @@ DEFAULT_TAGS = (
 
 
 def read_scalars(run_dir: Path) -> dict[str, list[tuple[int, float]]]:
-    """All scalar series of a run: tag -> [(iteration, value)]."""
+    """All scalar series of a run: tag -> [(iteration, value)], by iteration. Where a run resumed from an
+    earlier checkpoint (after a crash) and logged an iteration twice, the later value is kept."""
     from tensorboard.backend.event_processing.event_accumulator import EventAccumulator
 
     acc = EventAccumulator(str(run_dir), size_guidance={"scalars": 0})
     acc.Reload()
-    return {t: [(e.step, e.value) for e in acc.Scalars(t)] for t in acc.Tags()["scalars"]}
+    series = {}
+    for tag in acc.Tags()["scalars"]:
+        latest = {e.step: e.value for e in sorted(acc.Scalars(tag), key=lambda e: e.wall_time)}
+        series[tag] = sorted(latest.items())
+    return series
 
 
 def plot_curves(run_dir: Path, out: Path, tags: tuple[str, ...] = DEFAULT_TAGS, title: str | None = None) -> Path:

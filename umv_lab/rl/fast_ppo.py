@@ -6,8 +6,9 @@ cannot queue work ahead. ``FastPPO`` computes the same losses with the learning 
 tensor (the adaptive rule evaluated with ``torch.where``), keeps the loss sums on the device, and
 uses the fused Adam kernel; the only host reads happen once, after the last mini-batch. Acting and
 storage are rsl-rl's own. Select it with ``agent.algorithm.class_name: umv_lab.rl.fast_ppo:FastPPO``.
-On CUDA (``cuda_graph_update: true``, the default) every mini-batch step after the first update
-replays as one CUDA graph (``umv_lab/rl/graph_update.py``). Recurrent models, RND, symmetry, mixed
+With ``cuda_graph_update: true`` (experimental, off by default: its capture failed on an H200 on
+2026-12-15, see docs/benchmarks.md) every mini-batch step after the first update replays as one CUDA
+graph (``umv_lab/rl/graph_update.py``). Recurrent models, RND, symmetry, mixed
 precision and multi-GPU runs fall back to rsl-rl's update.
 """
 
@@ -23,12 +24,13 @@ from rsl_rl.algorithms import PPO
 from torch import nn
 
 from umv_lab.rl.graph_update import GraphedMiniBatch
+from umv_lab.utils.cuda_graphs import report_host_syncs
 
 
 class FastPPO(PPO):
     """rsl-rl PPO with a host-sync-free mini-batch loop (same losses, gradients and schedule)."""
 
-    def __init__(self, *args: Any, cuda_graph_update: bool = True, **kwargs: Any) -> None:
+    def __init__(self, *args: Any, cuda_graph_update: bool = False, **kwargs: Any) -> None:
         super().__init__(*args, **kwargs)
         self._lr = torch.tensor(float(self.learning_rate), device=self.device)
         self._graphed: GraphedMiniBatch | None = None
@@ -106,9 +108,12 @@ class FastPPO(PPO):
     def _eager_losses(self, adaptive: bool) -> torch.Tensor:
         sums = torch.zeros(3, device=self.device)
         count = 0
+        # Before the first capture, name any host synchronisation in the step (it would break the capture).
+        watch = self._use_graph and self._updates == 0
         for batch in self.storage.mini_batch_generator(self.num_mini_batches, self.num_learning_epochs):
             self.optimizer.zero_grad()
-            sums += self.train_mini_batch(batch, adaptive)
+            with report_host_syncs(watch):
+                sums += self.train_mini_batch(batch, adaptive)
             count += 1
         return sums / max(count, 1)
 

@@ -23,6 +23,8 @@ import torch
 from rsl_rl.storage import RolloutStorage
 from tensordict import TensorDict
 
+from umv_lab.utils.cuda_graphs import capture
+
 
 class GraphedMiniBatch:
     """Captures ``alg``'s mini-batch step on first use and replays it for every mini-batch."""
@@ -62,7 +64,7 @@ class GraphedMiniBatch:
             if buf is not None
         ]
         graph = torch.cuda.CUDAGraph()
-        with torch.cuda.graph(graph, capture_error_mode="thread_local"):
+        with capture(graph):
             self.sums += alg.train_mini_batch(self._batch(), adaptive)
         self.graph = graph
 

@@ -1,0 +1,51 @@
+"""CUDA-graph capture on the GPU: recovery from a failed capture, and re-capture of the env step.
+
+Both reproduce failures seen on an H200 on 2026-12-15 (a reward-curriculum change at iteration 300
+crashed a drive run). They need CUDA and are skipped elsewhere.
+"""
+
+from __future__ import annotations
+
+import pytest
+import torch
+
+from umv_lab.utils.cuda_graphs import capture
+
+pytestmark = pytest.mark.skipif(not torch.cuda.is_available(), reason="CUDA graphs need a GPU")
+
+
+def test_a_failed_capture_leaves_random_ops_and_the_stream_usable():
+    x = torch.ones(4, device="cuda")
+    stream = torch.cuda.current_stream()
+    with pytest.raises(RuntimeError), capture(torch.cuda.CUDAGraph()):
+        torch.rand(4, device="cuda")
+        float(x.sum())  # a host read: invalidates the capture
+    assert torch.cuda.current_stream() == stream
+    assert torch.rand(4, device="cuda").shape == (4,)  # no "Offset increment outside graph capture"
+    graph, out = torch.cuda.CUDAGraph(), None
+    with capture(graph):
+        out = x * 2.0
+    graph.replay()
+    assert torch.equal(out, torch.full((4,), 2.0, device="cuda"))
+
+
+def test_env_step_is_captured_again_after_a_reward_weight_change():
+    from umv_lab.config.loader import compose_task
+    from umv_lab.envs.factory import make_env
+
+    cfg = compose_task("drive")
+    cfg["env"]["num_envs"] = 16
+    cfg["sim"]["device"] = "cuda"
+    env = make_env(cfg, log=False)
+    env.reset()
+    action = torch.zeros(16, 4, device="cuda")
+    for _ in range(6):
+        env.step(action)
+    graph = env._step_graph
+    assert graph is not None and graph.captures == 1 and graph.failed is None
+    env.reward_manager.set_weight("track_yaw_rate", 1.5)  # the drive curriculum's switch
+    for _ in range(3):
+        _, reward, _, _ = env.step(action)
+    assert graph.failed is None, graph.failed
+    assert graph.captures == 2
+    assert torch.isfinite(reward).all()
