@@ -199,3 +199,24 @@ def test_jump_ablation_runs_on_an_untrained_policy(trained, tmp_path):
     assert result.success.shape == (N,) and ((result.success >= 0) & (result.success <= 1)).all()
     assert "JumpGap" in result.table() and set(result.summary()) == set(jump_ablation.VARIANTS)
     assert result.plot(tmp_path / "ablation.png").stat().st_size > 1000
+
+
+def test_checkpoints_carry_the_terrain_levels_to_a_resumed_run(env, tmp_path):
+    from umv_lab.rl.env_state import env_state, restore_env_state, save_env_state_with_checkpoints
+
+    class _Runner:  # rsl-rl's save signature; writes what it is given
+        def save(self, path, infos=None):
+            torch.save({"infos": infos}, path)
+
+    env.ring_world.level.copy_(LEVELS)
+    runner = _Runner()
+    save_env_state_with_checkpoints(runner, env)
+    runner.save(str(tmp_path / "model_0.pt"))
+    saved = torch.load(tmp_path / "model_0.pt")["infos"]["env_state"]
+    env.ring_world.level.zero_()  # a fresh run starts every env at level 0
+    assert restore_env_state(env, saved)
+    assert torch.equal(env.ring_world.level, LEVELS)
+    # a run resumed with more environments repeats the saved levels over them
+    assert restore_env_state(env, {"terrain_level": torch.tensor([2, 9])})
+    assert env.ring_world.level.tolist() == [2, 9] * (N // 2)
+    assert not restore_env_state(env, env_state(object()))  # a task without terrain state restores nothing

@@ -5,6 +5,7 @@ from __future__ import annotations
 import math
 
 import pytest
+import torch
 import yaml
 
 from umv_lab.config.loader import available_tasks, compose_task, load_run_config
@@ -40,6 +41,9 @@ def test_every_task_smoke_trains(task, tmp_path):
         assert len(values) == 2 and all(math.isfinite(v) for _, v in values), tag
     saved = yaml.safe_load((run_dir / "config.yaml").read_text())
     assert saved["task"] == task and saved["env"]["num_envs"] == 16
+    if "ring_world" in saved["env"]["events"]:  # terrain tasks: the checkpoint keeps the curriculum levels
+        infos = torch.load(run_dir / "model_1.pt", weights_only=False)["infos"]
+        assert infos["env_state"]["terrain_level"].shape == (16,)
 
 
 def test_resume_continues_the_same_run(tmp_path):
