@@ -1,7 +1,7 @@
 """CUDA-graph capture on the GPU: recovery from a failed capture, and re-capture of the env step.
 
 Both reproduce failures seen on an H200 on 2026-12-15 (a reward-curriculum change at iteration 300
-crashed a drive run). They need CUDA and are skipped elsewhere.
+crashed a drive run). All but the last need CUDA and are skipped elsewhere.
 """
 
 from __future__ import annotations
@@ -9,11 +9,12 @@ from __future__ import annotations
 import pytest
 import torch
 
-from umv_lab.utils.cuda_graphs import capture
+from umv_lab.utils.cuda_graphs import capture, describe_failure
 
-pytestmark = pytest.mark.skipif(not torch.cuda.is_available(), reason="CUDA graphs need a GPU")
+needs_cuda = pytest.mark.skipif(not torch.cuda.is_available(), reason="CUDA graphs need a GPU")
 
 
+@needs_cuda
 def test_a_failed_capture_leaves_random_ops_and_the_stream_usable():
     x = torch.ones(4, device="cuda")
     stream = torch.cuda.current_stream()
@@ -29,6 +30,7 @@ def test_a_failed_capture_leaves_random_ops_and_the_stream_usable():
     assert torch.equal(out, torch.full((4,), 2.0, device="cuda"))
 
 
+@needs_cuda
 def test_env_step_is_captured_again_after_a_reward_weight_change():
     from umv_lab.config.loader import compose_task
     from umv_lab.envs.factory import make_env
@@ -49,3 +51,21 @@ def test_env_step_is_captured_again_after_a_reward_weight_change():
     assert graph.failed is None, graph.failed
     assert graph.captures == 2
     assert torch.isfinite(reward).all()
+
+
+def _unsupported_in_capture() -> None:
+    raise RuntimeError("operation not permitted when stream is capturing")
+
+
+def test_a_capture_failure_is_described_by_its_first_error():
+    """capture_end's generic error hides the one that broke the capture; the description leads with that."""
+    try:
+        try:
+            _unsupported_in_capture()
+        finally:
+            raise RuntimeError("CUDA error: operation failed due to a previous error during capture")
+    except RuntimeError as e:
+        text = describe_failure(e)
+    assert text.startswith("RuntimeError: operation not permitted when stream is capturing (at ")
+    assert "test_cuda_graphs.py" in text and "raise RuntimeError" in text
+    assert text.endswith("then RuntimeError: CUDA error: operation failed due to a previous error during capture")

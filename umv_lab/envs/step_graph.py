@@ -15,7 +15,7 @@ from typing import Any
 import torch
 import warp as wp
 
-from umv_lab.utils.cuda_graphs import capture
+from umv_lab.utils.cuda_graphs import capture, describe_failure
 
 
 class StepGraph:
@@ -84,7 +84,7 @@ class StepGraph:
             try:
                 self._capture()
             except Exception as e:  # keep training: fall back to the eager step, say why once
-                self.failed = f"{type(e).__name__}: {e}"
+                self.failed = describe_failure(e)
                 print(f"[umv_lab] CUDA-graph capture of the env step failed, stepping eagerly: {self.failed}")
                 env.sim.inline_launches = False
                 return self.step(action)

@@ -24,7 +24,7 @@ from rsl_rl.algorithms import PPO
 from torch import nn
 
 from umv_lab.rl.graph_update import GraphedMiniBatch
-from umv_lab.utils.cuda_graphs import report_host_syncs
+from umv_lab.utils.cuda_graphs import describe_failure, report_host_syncs
 
 
 class FastPPO(PPO):
@@ -139,7 +139,7 @@ class FastPPO(PPO):
         except RuntimeError as e:  # keep training: a failed capture has changed nothing
             if self._graphed.graph is not None:
                 raise
-            print(f"[umv_lab] CUDA-graph capture of the PPO update failed, updating eagerly: {e}")
+            print(f"[umv_lab] CUDA-graph capture of the PPO update failed, updating eagerly: {describe_failure(e)}")
             self._use_graph, self._graphed = False, None
             self.optimizer.zero_grad(set_to_none=True)
             return None

@@ -9,6 +9,7 @@ then fails with "Offset increment outside graph capture encountered unexpectedly
 
 from __future__ import annotations
 
+import traceback
 import warnings
 from collections.abc import Iterator
 from contextlib import contextmanager
@@ -55,3 +56,18 @@ def report_host_syncs(enabled: bool = True) -> Iterator[None]:
         yield
     finally:
         torch.cuda.set_sync_debug_mode(old)
+
+
+def describe_failure(error: BaseException) -> str:
+    """The first error of a failed capture, with the source line that raised it.
+
+    When an operation inside the capture fails, ``capture_end`` raises a second, generic error ("operation
+    failed due to a previous error during capture") whose context is the first one; this names that first one.
+    """
+    first = error
+    while (first.__cause__ or first.__context__) is not None:
+        first = first.__cause__ or first.__context__
+    frames = traceback.extract_tb(first.__traceback__)
+    where = f" (at {frames[-1].filename}:{frames[-1].lineno}: {frames[-1].line})" if frames else ""
+    text = f"{type(first).__name__}: {str(first).splitlines()[0] if str(first) else ''}{where}"
+    return text if first is error else f"{text}; then {type(error).__name__}: {str(error).splitlines()[0]}"
