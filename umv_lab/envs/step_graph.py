@@ -26,7 +26,6 @@ class StepGraph:
     def __init__(self, env: Any) -> None:
         self.env = env
         self.stream = env.sim.torch_stream
-        self.pool = None  # a fresh memory pool per capture (see _capture)
         self.action = torch.zeros(env.num_envs, env.action_manager.action_dim, device=env.device)
         self.graphs: tuple[torch.cuda.CUDAGraph, torch.cuda.CUDAGraph] | None = None
         self.log_keys: list[str] = []
@@ -38,12 +37,12 @@ class StepGraph:
     def invalidate(self) -> None:
         self.graphs = None
 
-    def _capture_phase(self, fn: Any) -> torch.cuda.CUDAGraph:
+    def _capture_phase(self, fn: Any, pool: Any) -> torch.cuda.CUDAGraph:
         env = self.env
         graph = torch.cuda.CUDAGraph()
         env.sim.inline_launches = True
         try:
-            with capture(graph, pool=self.pool, stream=self.stream):
+            with capture(graph, pool=pool, stream=self.stream):
                 wp.capture_begin(device=env.sim.device, stream=env.sim.warp_stream, external=True)
                 try:
                     fn()
@@ -64,9 +63,9 @@ class StepGraph:
         torch.cuda.synchronize(env.device)
         # A new pool each time: once the previous graphs are released their pool is gone, and capturing
         # into its handle again trips an allocator assertion (it did after a reward-curriculum change).
-        self.pool = torch.cuda.graph_pool_handle()
-        physics = self._capture_phase(lambda: env._physics_phase(self.action))
-        reset = self._capture_phase(self._reset_and_pack)
+        pool = torch.cuda.graph_pool_handle()
+        physics = self._capture_phase(lambda: env._physics_phase(self.action), pool)
+        reset = self._capture_phase(self._reset_and_pack, pool)
         self.graphs = (physics, reset)
         self.captures += 1
 

@@ -41,6 +41,11 @@ class RewardManager:
     def _weights_times(self, dt: float) -> torch.Tensor:
         return torch.tensor([self.weights[k] * dt for k in self.names], device=self.env.device)
 
+    @property
+    def step_table(self) -> torch.Tensor:
+        """This step's weighted term values ``(N, K)`` in ``names`` order (overwritten by the next step)."""
+        return self._weighted
+
     def set_weight(self, name: str, weight: float) -> None:
         if name not in self.weights:
             raise KeyError(f"unknown reward term '{name}'; valid: {', '.join(self.names)}")

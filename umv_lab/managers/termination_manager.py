@@ -52,6 +52,11 @@ class TerminationManager:
                 return t
         raise KeyError(f"unknown termination term '{name}'; valid: {', '.join(self.names)}")
 
+    @property
+    def table(self) -> torch.Tensor:
+        """This step's value of every term ``(N, K)`` bool in ``names`` order (overwritten by the next step)."""
+        return self._table
+
     def compute(self) -> torch.Tensor:
         """Evaluate all enabled terms; returns ``dones = terminated | time_outs`` ``(N,)``."""
         if not self.terms:

@@ -85,14 +85,14 @@ def play(env: Any, policy: Policy, seconds: float, recorder: Any | None = None) 
         obs, reward, dones, extras = env.step(policy(obs))
         ret += reward
         length += 1
-        term_sums += torch.stack([env.reward_manager.step_values[k] for k in reward_names], 1)
+        term_sums += env.reward_manager.step_table
         done = dones.float()
         finished += done.sum()
         fin_return += (ret * done).sum()
         fin_length += (length * done).sum()
         fin_terms += (term_sums * done.unsqueeze(1)).sum(0)
         if term_names:
-            ends = torch.stack([env.termination_manager.values[k] & dones for k in term_names], 1)
+            ends = env.termination_manager.table & dones.unsqueeze(1)
             fin_ends += ends.float().sum(0)
         if recorder is not None:
             recorder.capture(reward, dones, extras)

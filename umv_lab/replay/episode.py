@@ -232,7 +232,7 @@ class EpisodeRecorder:
             "power": act.tau * qd,
             "contact_force": sim.contacts.peak,
             "reward": reward,
-            "reward_terms": torch.stack([env.reward_manager.step_values[n] for n in env.reward_manager.names], 1),
+            "reward_terms": env.reward_manager.step_table,
             "done": dones,
             "terminated": extras.get("terminated", torch.zeros_like(dones)),
             "obstacle_center": sim.obstacles.center,

@@ -31,7 +31,6 @@ class RobotData:
         self.coord_idx = torch.tensor([layout.coord_index[j] for j in layout.joint_names], device=dev)
         self.dof_idx = torch.tensor([layout.dof_index[j] for j in layout.joint_names], device=dev)
         self.gravity_w = torch.tensor([0.0, 0.0, -1.0], device=dev).expand(num_envs, 3)
-        self._quat_inv = torch.zeros(num_envs, 1, 4, device=dev)
         root = layout.root_body
         # views (always current) and persistent buffers for derived quantities: refresh() writes in place,
         # so a captured step and eager code read the same tensors
