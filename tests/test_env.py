@@ -73,3 +73,18 @@ def test_reset_randomises_friction_and_mass_per_world(env):
     assert mu.min() >= 0.7 and mu.max() <= 1.6 and mu.std() > 0
     mass = rnd._mass.sum(1)
     assert mass.std() > 0 and ((mass > 23.5 * 0.9) & (mass < 23.5 * 1.1)).all()
+
+
+def test_vecenv_reports_nan_observations_once_per_iteration(env):
+    from umv_lab.rl.vecenv import RslRlVecEnv
+
+    vec = RslRlVecEnv(env, {"agent": {"num_steps_per_env": 3}})
+    vec.step(torch.zeros(8, 4))
+    original = env.observation_manager.compute
+    env.observation_manager.compute = lambda: {**original(), "critic": torch.full((8, 22), float("nan"))}
+    try:
+        vec.step(torch.zeros(8, 4))  # the NaN is seen on the device; the host reads the verdict at step 3
+        with pytest.raises(ValueError, match="observation group 'critic'"):
+            vec.step(torch.zeros(8, 4))
+    finally:
+        env.observation_manager.compute = original

@@ -3,7 +3,8 @@
 Options (key=value): ``sim.device`` (cpu), ``num_envs`` (list, default 64,256 on CPU and
 1024,4096,8192 on CUDA), ``task`` (drive), ``steps`` (policy steps timed), ``iterations`` (PPO
 iterations timed), ``eager`` (also time without graph capture, default true for physics),
-``out`` (write the table as JSON), ``profile`` (print the env step's 25 costliest kernels, CUDA only).
+``out`` (write the table as JSON), ``profile`` (GPU time, kernels and costliest kernels of each
+section of the env step, CUDA only).
 Any other ``key=value`` / ``~key`` argument overrides the task config, as in ``umv train``.
 """
 
@@ -102,28 +103,15 @@ def bench_env(task: str, device: str, n: int, steps: int, overrides: list[str], 
     _sync(device)
     rate = n * steps / (time.perf_counter() - t0)
     if profile and device.startswith("cuda"):
-        _print_kernel_profile(env, act, steps=20)
+        from umv_lab.bench.profile import print_section_profile
+
+        print_section_profile(env, act)
     return rate
 
 
-def _print_kernel_profile(env: Any, act: torch.Tensor, steps: int) -> None:
-    """GPU time per kernel over ``steps`` env steps (graph replays included), costliest first."""
-    from torch.profiler import ProfilerActivity, profile
-
-    with profile(activities=[ProfilerActivity.CUDA, ProfilerActivity.CPU]) as prof, torch.inference_mode():
-        for _ in range(steps):
-            env.step(act.uniform_(-1, 1))
-        torch.cuda.synchronize()
-    events = [e for e in prof.key_averages() if str(e.device_type).endswith("CUDA")]
-    total = sum(e.self_device_time_total for e in events)
-    count = sum(e.count for e in events) // steps
-    print(f"GPU kernel time per env step: {total / steps / 1e3:.3f} ms in {count} kernels")
-    for e in sorted(events, key=lambda e: -e.self_device_time_total)[:25]:
-        print(f"{e.self_device_time_total / steps:9.1f} us/step {e.count // steps:4d}x  {e.key[:100]}")
-
-
-def bench_ppo(task: str, device: str, n: int, iterations: int, overrides: list[str]) -> float:
-    """Env steps/s of full PPO iterations (collection and update), after two warm-up iterations."""
+def bench_ppo(task: str, device: str, n: int, iterations: int, overrides: list[str]) -> tuple[float, float]:
+    """Env steps/s of full PPO iterations (collection and update), after two warm-up iterations, and the
+    seconds per iteration spent in the update (timed between two device synchronisations)."""
     from umv_lab.envs.factory import make_env
     from umv_lab.rl.train import make_runner
 
@@ -131,11 +119,23 @@ def bench_ppo(task: str, device: str, n: int, iterations: int, overrides: list[s
     env = make_env(cfg, log=False)
     runner = make_runner(env, cfg, log_dir=None)
     runner.learn(2)  # the first update is eager, the second captures the graphed update
+    update, spent = runner.alg.update, [0.0]
+
+    def timed_update() -> Any:
+        _sync(device)
+        t = time.perf_counter()
+        out = update()
+        _sync(device)
+        spent[0] += time.perf_counter() - t
+        return out
+
+    runner.alg.update = timed_update
     _sync(device)
     t0 = time.perf_counter()
     runner.learn(iterations)
     _sync(device)
-    return n * int(cfg["agent"]["num_steps_per_env"]) * iterations / (time.perf_counter() - t0)
+    rate = n * int(cfg["agent"]["num_steps_per_env"]) * iterations / (time.perf_counter() - t0)
+    return rate, spent[0] / iterations
 
 
 def hardware(device: str) -> str:
@@ -164,14 +164,14 @@ def run_bench(args: list[str]) -> int:
         if mode in ("env", "all"):
             row["env"] = bench_env(o["task"], device, n, o["steps"], ov, bool(o["profile"]))
         if mode in ("ppo", "all"):
-            row["ppo"] = bench_ppo(o["task"], device, n, o["iterations"], ov)
+            row["ppo"], row["ppo_update_s"] = bench_ppo(o["task"], device, n, o["iterations"], ov)
         if "physics_graph" in row:
             for k in ("env", "ppo"):
                 if k in row:
                     row[f"{k}/physics"] = row[k] / row["physics_graph"]
         rows.append(row)
         print(json.dumps({k: (round(v, 3) if isinstance(v, float) else v) for k, v in row.items()}), flush=True)
-    keys = [k for k in rows[0] if k != "num_envs"]
+    keys = [k for k in rows[0] if k not in ("num_envs", "ppo_update_s")]
     print(f"\nenv-steps/s on {hardware(device)}, task {o['task']}, {device}" + (f", overrides {ov}" if ov else ""))
     print("| worlds | " + " | ".join(keys) + " |")
     print("|---" * (len(keys) + 1) + "|")

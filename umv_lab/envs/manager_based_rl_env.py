@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 from typing import Any
 
 import torch
@@ -99,27 +100,57 @@ class ManagerBasedRlEnv:
         self._reset_phase()
         return self.obs, self._reward, self._dones, self._extras(self._reset_logs)
 
+    def physics_sections(self, action: torch.Tensor) -> list[tuple[str, Callable[[], None]]]:
+        """The physics phase as named pieces, in order: actions, physics substeps, terminations, rewards.
+
+        Device work only (capturable); ``umv bench env profile=true`` times each piece on its own.
+        """
+        return [
+            ("actions", lambda: self.action_manager.process(action)),
+            ("physics", self.sim.step),
+            ("terminations", self._compute_terminations),
+            ("rewards", self._compute_rewards),
+        ]
+
+    def reset_sections(self) -> list[tuple[str, Callable[[], None]]]:
+        """The reset phase as named pieces, in order: resets of finished episodes, interval events,
+        commands, observations (capturable)."""
+        return [
+            ("resets", self._reset_finished),
+            ("interval_events", lambda: self.event_manager.apply("interval", self._dones, self.step_dt)),
+            ("commands", lambda: self.command_manager.update(self.step_dt)),
+            ("observations", self._compute_observations),
+        ]
+
     def _physics_phase(self, action: torch.Tensor) -> None:
-        """Actions, physics, terminations and rewards (device work only: capturable)."""
-        self.action_manager.process(action)
-        self.sim.step()
+        for _, run in self.physics_sections(action):
+            run()
+
+    def _reset_phase(self) -> None:
+        for _, run in self.reset_sections():
+            run()
+
+    def _compute_terminations(self) -> None:
         self.episode_length_buf += 1
         nonfinite = self.sim.nonfinite_envs()
+        self._nonfinite = nonfinite
         self._dones = self.termination_manager.compute() | nonfinite
         self._terminated = self.termination_manager.terminated | nonfinite
         self._time_outs = self.termination_manager.time_outs & ~nonfinite
+
+    def _compute_rewards(self) -> None:
+        nonfinite = self._nonfinite
         reward = self.reward_manager.compute(self.step_dt)
         self._reward = torch.where(nonfinite, torch.zeros_like(reward), torch.nan_to_num(reward))
         self.nonfinite_count += nonfinite.sum()
 
-    def _reset_phase(self) -> None:
-        """Resets of finished episodes, interval events, commands, observations (capturable)."""
+    def _reset_finished(self) -> None:
         # On the CPU a host check is free: skip the reset work in the (most) steps where nothing ended.
         # On CUDA the masked reset always runs, without synchronising, inside the step graph.
         if self.device.type != "cpu" or bool(self._dones.any()) or not hasattr(self, "_reset_logs"):
             self._reset_logs = self._reset(self._dones)
-        self.event_manager.apply("interval", self._dones, self.step_dt)
-        self.command_manager.update(self.step_dt)
+
+    def _compute_observations(self) -> None:
         self.obs = self.observation_manager.compute()
 
     def _extras(self, reset_logs: dict[str, Any]) -> dict[str, Any]:

@@ -10,12 +10,29 @@ switched on) invalidates the graphs, which are captured again before the next st
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from typing import Any
 
 import torch
 import warp as wp
 
 from umv_lab.utils.cuda_graphs import capture, describe_failure
+
+
+def capture_env_graph(env: Any, fn: Callable[[], None], pool: Any = None) -> torch.cuda.CUDAGraph:
+    """Capture ``fn`` (torch ops and Warp launches of ``env``) as one CUDA graph on the simulation's stream."""
+    graph = torch.cuda.CUDAGraph()
+    env.sim.inline_launches = True
+    try:
+        with capture(graph, pool=pool, stream=env.sim.torch_stream):
+            wp.capture_begin(device=env.sim.device, stream=env.sim.warp_stream, external=True)
+            try:
+                fn()
+            finally:
+                wp.capture_end(device=env.sim.device, stream=env.sim.warp_stream)
+    finally:
+        env.sim.inline_launches = False
+    return graph
 
 
 class StepGraph:
@@ -25,7 +42,6 @@ class StepGraph:
 
     def __init__(self, env: Any) -> None:
         self.env = env
-        self.stream = env.sim.torch_stream
         self.action = torch.zeros(env.num_envs, env.action_manager.action_dim, device=env.device)
         self.graphs: tuple[torch.cuda.CUDAGraph, torch.cuda.CUDAGraph] | None = None
         self.log_keys: list[str] = []
@@ -36,21 +52,6 @@ class StepGraph:
 
     def invalidate(self) -> None:
         self.graphs = None
-
-    def _capture_phase(self, fn: Any, pool: Any) -> torch.cuda.CUDAGraph:
-        env = self.env
-        graph = torch.cuda.CUDAGraph()
-        env.sim.inline_launches = True
-        try:
-            with capture(graph, pool=pool, stream=self.stream):
-                wp.capture_begin(device=env.sim.device, stream=env.sim.warp_stream, external=True)
-                try:
-                    fn()
-                finally:
-                    wp.capture_end(device=env.sim.device, stream=env.sim.warp_stream)
-        finally:
-            env.sim.inline_launches = False
-        return graph
 
     def _reset_and_pack(self) -> None:
         env = self.env
@@ -64,8 +65,8 @@ class StepGraph:
         # A new pool each time: once the previous graphs are released their pool is gone, and capturing
         # into its handle again trips an allocator assertion (it did after a reward-curriculum change).
         pool = torch.cuda.graph_pool_handle()
-        physics = self._capture_phase(lambda: env._physics_phase(self.action), pool)
-        reset = self._capture_phase(self._reset_and_pack, pool)
+        physics = capture_env_graph(env, lambda: env._physics_phase(self.action), pool)
+        reset = capture_env_graph(env, self._reset_and_pack, pool)
         self.graphs = (physics, reset)
         self.captures += 1
 

@@ -31,6 +31,7 @@ def runner_cfg(cfg: dict[str, Any]) -> dict[str, Any]:
     agent = copy.deepcopy(cfg["agent"])
     agent.setdefault("logger", "tensorboard")
     agent["run_name"] = cfg["run"].get("run_name")
+    agent["check_for_nan"] = False  # RslRlVecEnv checks on the device, once per iteration (see its docstring)
     return agent
 
 

@@ -12,7 +12,12 @@ from umv_lab.envs.manager_based_rl_env import ManagerBasedRlEnv
 
 
 class RslRlVecEnv(VecEnv):
-    """Exposes observation groups as a TensorDict and passes ``time_outs`` for value bootstrapping."""
+    """Exposes observation groups as a TensorDict and passes ``time_outs`` for value bootstrapping.
+
+    rsl-rl's runner checks every step's observations and rewards for NaN on the host (four
+    synchronisations per step); with ``check_for_nan`` (default true) this adapter does the same check
+    on the device and reads its verdict once per ``num_steps_per_env`` steps, raising rsl-rl's error.
+    """
 
     def __init__(self, env: ManagerBasedRlEnv, run_cfg: dict[str, Any] | None = None) -> None:
         self.env = env
@@ -21,6 +26,11 @@ class RslRlVecEnv(VecEnv):
         self.max_episode_length = env.max_episode_length
         self.device = env.device
         self.cfg = run_cfg or {}
+        agent = self.cfg.get("agent") or {}
+        self.check_for_nan = bool(agent.get("check_for_nan", True))
+        self._check_every = int(agent.get("num_steps_per_env", 1))
+        self._steps = 0
+        self._nan_seen = torch.zeros(len(env.obs) + 1, dtype=torch.bool, device=env.device)
 
     @property
     def episode_length_buf(self) -> torch.Tensor:
@@ -38,4 +48,17 @@ class RslRlVecEnv(VecEnv):
 
     def step(self, actions: torch.Tensor) -> tuple[TensorDict, torch.Tensor, torch.Tensor, dict]:
         obs, rew, dones, extras = self.env.step(actions)
+        if self.check_for_nan:
+            self._watch_nan(obs, rew)
         return self._obs(obs), rew, dones.long(), extras
+
+    def _watch_nan(self, obs: dict[str, torch.Tensor], rew: torch.Tensor) -> None:
+        seen = torch.stack([torch.isnan(x).any() for x in (*obs.values(), rew)])
+        self._nan_seen |= seen
+        self._steps += 1
+        if self._steps % self._check_every == 0 and bool(self._nan_seen.any()):  # one host read per iteration
+            where = [*(f"observation group '{g}'" for g in obs), "rewards"][int(self._nan_seen.int().argmax())]
+            raise ValueError(
+                f"The {where} returned by the environment contain NaN values (umv_lab checks once per "
+                "iteration). This usually indicates a bug in the environment's step() or reset()."
+            )
