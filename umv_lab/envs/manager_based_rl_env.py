@@ -16,6 +16,7 @@ from umv_lab.managers.observation_manager import ObservationManager
 from umv_lab.managers.reward_manager import RewardManager
 from umv_lab.managers.termination_manager import TerminationManager
 from umv_lab.sim.simulation import Simulation
+from umv_lab.utils.compile import use_compile
 
 
 class ManagerBasedRlEnv:
@@ -51,6 +52,8 @@ class ManagerBasedRlEnv:
         self.reward_manager = RewardManager(self, cfg.get("rewards") or {})
         self.curriculum_manager = CurriculumManager(self, cfg.get("curriculum") or {})
         self._step_graph = None
+        self.compiled = use_compile(cfg.get("compile", "auto"), self.device)
+        self._fused = self._section_functions(self.compiled)
         everyone = torch.ones(self.num_envs, dtype=torch.bool, device=self.device)
         self.event_manager.apply("startup", everyone)
         self._reset(everyone)
@@ -62,6 +65,19 @@ class ManagerBasedRlEnv:
             from umv_lab.envs.step_graph import StepGraph
 
             self._step_graph = StepGraph(self)
+
+    def _section_functions(self, compiled: bool) -> dict[str, Callable[..., None]]:
+        """The step's manager sections, each ``torch.compile``d (elementwise chains fused) if ``compiled``."""
+        fns: dict[str, Callable[..., None]] = {
+            "actions": self._process_actions,
+            "terminations": self._compute_terminations,
+            "rewards": self._compute_rewards,
+            "resets": self._reset_finished,
+            "interval_events": self._interval_events,
+            "commands": self._update_commands,
+            "observations": self._compute_observations,
+        }
+        return {k: torch.compile(f, dynamic=False) for k, f in fns.items()} if compiled else fns
 
     # ------------------------------------------------------------------------------------- helpers
     @property
@@ -105,21 +121,23 @@ class ManagerBasedRlEnv:
 
         Device work only (capturable); ``umv bench env profile=true`` times each piece on its own.
         """
+        fused = self._fused
         return [
-            ("actions", lambda: self.action_manager.process(action)),
+            ("actions", lambda: fused["actions"](action)),
             ("physics", self.sim.step),
-            ("terminations", self._compute_terminations),
-            ("rewards", self._compute_rewards),
+            ("terminations", fused["terminations"]),
+            ("rewards", fused["rewards"]),
         ]
 
     def reset_sections(self) -> list[tuple[str, Callable[[], None]]]:
         """The reset phase as named pieces, in order: resets of finished episodes, interval events,
         commands, observations (capturable)."""
+        fused = self._fused
         return [
-            ("resets", self._reset_finished),
-            ("interval_events", lambda: self.event_manager.apply("interval", self._dones, self.step_dt)),
-            ("commands", lambda: self.command_manager.update(self.step_dt)),
-            ("observations", self._compute_observations),
+            ("resets", fused["resets"]),
+            ("interval_events", fused["interval_events"]),
+            ("commands", fused["commands"]),
+            ("observations", fused["observations"]),
         ]
 
     def _physics_phase(self, action: torch.Tensor) -> None:
@@ -129,6 +147,15 @@ class ManagerBasedRlEnv:
     def _reset_phase(self) -> None:
         for _, run in self.reset_sections():
             run()
+
+    def _process_actions(self, action: torch.Tensor) -> None:
+        self.action_manager.process(action)
+
+    def _interval_events(self) -> None:
+        self.event_manager.apply("interval", self._dones, self.step_dt)
+
+    def _update_commands(self) -> None:
+        self.command_manager.update(self.step_dt)
 
     def _compute_terminations(self) -> None:
         self.episode_length_buf += 1

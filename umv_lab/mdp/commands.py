@@ -7,6 +7,7 @@ from typing import Any
 import torch
 
 from umv_lab.managers.registry import register
+from umv_lab.mdp.sampling import uniform_columns
 
 
 @register("command", "twist")
@@ -40,13 +41,10 @@ class TwistCommand:
 
     def resample(self, mask: torch.Tensor) -> None:
         """Draw new commands and timers for ``mask``."""
-        new = torch.empty_like(self.command)
-        new[:, 0].uniform_(*self.ranges[0])
-        new[:, 1].uniform_(*self.ranges[1])
-        standing = torch.rand(mask.shape[0], device=mask.device) < self.standing_ratio
-        new = torch.where(standing.unsqueeze(1), torch.zeros_like(new), new)
+        vx, wz, timer, u = uniform_columns(self.env, [self.ranges[0], self.ranges[1], self.resampling_s, (0.0, 1.0)])
+        new = torch.stack((vx, wz), 1) * (u >= self.standing_ratio).unsqueeze(1)  # standing: a zero command
         self.command.copy_(torch.where(mask.unsqueeze(1), new, self.command))
-        self.timer.copy_(torch.where(mask, torch.empty_like(self.timer).uniform_(*self.resampling_s), self.timer))
+        self.timer.copy_(torch.where(mask, timer, self.timer))
 
     def update(self, dt: float) -> None:
         robot = self.env.robot

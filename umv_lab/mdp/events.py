@@ -11,28 +11,9 @@ from typing import Any
 import torch
 
 from umv_lab.managers.registry import register
-from umv_lab.mdp.indexing import cached_tensor, is_cached
+from umv_lab.mdp.sampling import uniform, uniform_columns
 from umv_lab.robot import params as robot_params
 from umv_lab.utils.math import quat_from_euler_xyz, quat_rotate
-
-
-def _uniform(n: int, rng: list | tuple, device: torch.device, dims: tuple[int, ...] = ()) -> torch.Tensor:
-    return torch.empty(n, *dims, device=device).uniform_(float(rng[0]), float(rng[1]))
-
-
-def _uniform_columns(env: Any, ranges: list) -> list[torch.Tensor]:
-    """One uniform draw ``(N,)`` per ``[lo, hi]`` in ``ranges`` (``None`` gives zeros), in two kernels.
-
-    The bounds are a cached device tensor (``cached_tensor``), built on first use outside a CUDA-graph capture.
-    """
-    n, dev = env.num_envs, env.device
-    bounds = tuple((0.0, 0.0) if r is None else (float(r[0]), float(r[1])) for r in ranges)
-    key = ("uniform", bounds)
-    if not is_cached(env, key) and dev.type == "cuda" and torch.cuda.is_current_stream_capturing():
-        # no host-to-device copy inside a capture: draw column by column (new ranges after a curriculum step)
-        return [_uniform(n, b, dev) for b in bounds]
-    lo_width = cached_tensor(env, key, lambda: [[lo for lo, _ in bounds], [hi - lo for lo, hi in bounds]], torch.float)
-    return list(torch.addcmul(lo_width[0], torch.rand(n, len(bounds), device=dev), lo_width[1]).unbind(1))
 
 
 def place_robot(
@@ -82,7 +63,7 @@ def reset_robot_state(
     """
     n, dev = env.num_envs, env.device
     joints = list((joint_pos or {}).items())
-    draws = _uniform_columns(env, [x, y, z, roll, pitch, yaw, lin_vel_x] + [rng for _, rng in joints])
+    draws = uniform_columns(env, [x, y, z, roll, pitch, yaw, lin_vel_x] + [rng for _, rng in joints])
     dx, dy, dz, droll, dpitch, dyaw, dvel = draws[:7]
     q = torch.zeros(n, len(env.robot.joint_names), device=dev)
     for (joint, _), value in zip(joints, draws[7:]):
@@ -103,36 +84,36 @@ def reset_robot_state(
 @register("event")
 def randomize_friction(env: Any, env_mask: torch.Tensor, range: list) -> None:
     """Friction coefficient of the robot's contact shapes."""
-    env.randomizer.set_friction(env_mask, _uniform(env.num_envs, range, env.device))
+    env.randomizer.set_friction(env_mask, uniform(env.num_envs, range, env.device))
 
 
 @register("event")
 def randomize_mass(env: Any, env_mask: torch.Tensor, scale: list) -> None:
     """Scale of every link's mass and inertia, drawn per link."""
     n_b = env.sim.layout.bodies_per_world
-    env.randomizer.set_mass_scale(env_mask, _uniform(env.num_envs, scale, env.device, (n_b,)))
+    env.randomizer.set_mass_scale(env_mask, uniform(env.num_envs, scale, env.device, (n_b,)))
 
 
 @register("event")
 def randomize_com(env: Any, env_mask: torch.Tensor, offset: list) -> None:
     """Offset [m] of every link's centre of mass, per axis."""
     n_b = env.sim.layout.bodies_per_world
-    env.randomizer.set_com_offset(env_mask, _uniform(env.num_envs, offset, env.device, (n_b, 3)))
+    env.randomizer.set_com_offset(env_mask, uniform(env.num_envs, offset, env.device, (n_b, 3)))
 
 
 @register("event")
 def randomize_motor_strength(env: Any, env_mask: torch.Tensor, scale: list) -> None:
     """Per-actuator torque scale."""
     n_a = len(env.sim.actuator.joint_names)
-    env.randomizer.set_motor_strength(env_mask, _uniform(env.num_envs, scale, env.device, (n_a,)))
+    env.randomizer.set_motor_strength(env_mask, uniform(env.num_envs, scale, env.device, (n_a,)))
 
 
 @register("event")
 def randomize_pd_gains(env: Any, env_mask: torch.Tensor, scale: list) -> None:
     """Per-actuator scale of stiffness and damping (drawn independently)."""
     n_a = len(env.sim.actuator.joint_names)
-    kp = _uniform(env.num_envs, scale, env.device, (n_a,))
-    kd = _uniform(env.num_envs, scale, env.device, (n_a,))
+    kp = uniform(env.num_envs, scale, env.device, (n_a,))
+    kd = uniform(env.num_envs, scale, env.device, (n_a,))
     env.randomizer.set_pd_gain_scale(env_mask, kp, kd)
 
 
@@ -140,7 +121,7 @@ def randomize_pd_gains(env: Any, env_mask: torch.Tensor, scale: list) -> None:
 def randomize_joint_friction(env: Any, env_mask: torch.Tensor, range: list) -> None:
     """Coulomb friction [Nm] of every joint."""
     n_j = len(env.robot.joint_names)
-    env.randomizer.set_joint_friction(env_mask, _uniform(env.num_envs, range, env.device, (n_j,)))
+    env.randomizer.set_joint_friction(env_mask, uniform(env.num_envs, range, env.device, (n_j,)))
 
 
 @register("event")
@@ -156,7 +137,7 @@ def push_robot(
     env: Any, env_mask: torch.Tensor, lin_vel_x: list, lin_vel_y: list, lin_vel_z: list | None = None
 ) -> None:
     """Add a velocity kick [m/s] in the bike's heading frame to the bike base (Table S8(D))."""
-    kick_b = torch.stack(_uniform_columns(env, [lin_vel_x, lin_vel_y, lin_vel_z]), 1)
+    kick_b = torch.stack(uniform_columns(env, [lin_vel_x, lin_vel_y, lin_vel_z]), 1)
     kick_w = quat_rotate(env.robot.root_quat, kick_b)
     qd = env.robot.joint_qd
     qd[:, 0:3] += kick_w * env_mask.unsqueeze(1)

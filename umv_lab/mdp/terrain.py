@@ -30,7 +30,8 @@ import torch
 
 from umv_lab.managers.errors import ConfigError
 from umv_lab.managers.registry import register
-from umv_lab.mdp.events import _uniform, place_robot  # noqa: F401  (place_robot re-exported)
+from umv_lab.mdp.events import place_robot  # noqa: F401  (place_robot re-exported)
+from umv_lab.mdp.sampling import uniform
 from umv_lab.sim.scene import BURIED_Z
 
 BOX_DEPTH = 0.5  # m below the ground that every raised box reaches
@@ -106,7 +107,7 @@ def ring_boxes(
 
 def _jittered(frac: torch.Tensor, jitter: float, num_levels: int, count: int) -> torch.Tensor:
     """``clip(f + U(-jitter, jitter) / (L - 1), 0, 1)`` drawn independently ``count`` times per world ``(N, count)``."""
-    noise = _uniform(frac.shape[0], (-jitter, jitter), frac.device, (count,)) / max(num_levels - 1, 1)
+    noise = uniform(frac.shape[0], (-jitter, jitter), frac.device, (count,)) / max(num_levels - 1, 1)
     return (frac[:, None] + noise).clamp(0.0, 1.0)
 
 
@@ -173,15 +174,15 @@ def reset_ring_world(
     n, dev, L = env.num_envs, env.device, state.num_levels
     frac = state.level_fraction
     flat = torch.rand(n, device=dev) < flat_ratio
-    p = _uniform(n, platform_half or (1.0, 2.0), dev)
-    p_h = _uniform(n, platform_height or (0.0, 0.0), dev)
-    w = _uniform(n, width or (1.0, 3.0), dev, (rings,))
-    h = max_height * _jittered(frac, height_jitter, L, rings) * _uniform(n, height_scale or (1.0, 1.0), dev, (rings,))
+    p = uniform(n, platform_half or (1.0, 2.0), dev)
+    p_h = uniform(n, platform_height or (0.0, 0.0), dev)
+    w = uniform(n, width or (1.0, 3.0), dev, (rings,))
+    h = max_height * _jittered(frac, height_jitter, L, rings) * uniform(n, height_scale or (1.0, 1.0), dev, (rings,))
     g_lo, g_hi = gap or (0.0, 1.0)
     if gap_by_level:
         g = g_lo + (g_hi - g_lo) * _jittered(frac, height_jitter, L, rings - 1)
     else:
-        g = _uniform(n, (g_lo, g_hi), dev, (rings - 1,))
+        g = uniform(n, (g_lo, g_hi), dev, (rings - 1,))
     h = torch.where(flat[:, None], torch.zeros_like(h), h)
     p_h = torch.where(flat, torch.zeros_like(p_h), p_h)
     inner = torch.cat((p[:, None], p[:, None] + torch.cumsum(w[:, :-1] + g, 1)), 1) if rings > 1 else p[:, None]

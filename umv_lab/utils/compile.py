@@ -1,0 +1,27 @@
+"""Whether to ``torch.compile`` the manager layer: on CUDA its hundreds of tiny kernels are the cost.
+
+Each manager section of the env step (rewards, terminations, resets, observations, ...) is a chain of
+small elementwise torch ops on ``(N, k)`` tensors; on a GPU each op is one kernel whose launch latency,
+not its arithmetic, is what the step pays. Inductor fuses such chains into a few Triton kernels. Warp
+launches inside a section (resets, model notifications) are excluded from tracing with
+``torch.compiler.disable`` and run as they are.
+"""
+
+from __future__ import annotations
+
+import importlib.util
+
+import torch
+
+from umv_lab.managers.errors import ConfigError
+
+CHOICES = ("auto", True, False)
+
+
+def use_compile(setting: object, device: torch.device) -> bool:
+    """Resolve ``env.compile`` (``auto``: on CUDA when Triton is installed; ``true``; ``false``)."""
+    if setting not in CHOICES:
+        raise ConfigError(f"env.compile must be one of auto, true, false; got {setting!r}")
+    if setting == "auto":
+        return device.type == "cuda" and importlib.util.find_spec("triton") is not None
+    return bool(setting)
