@@ -14,6 +14,7 @@ sim:
 env:
   num_envs: 4096                # Table S11
   episode_length_s: 20.0        # not in the paper: long enough for 4-5 command changes
+  compile: auto                 # torch.compile the manager sections (auto: on CUDA when Triton is installed)
 
   actions:
     joints:

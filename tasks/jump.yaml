@@ -15,6 +15,7 @@ sim:
 env:
   num_envs: 4096                # Table S11
   episode_length_s: 10.0        # not in the paper: a goal up to 8 m away at <= 2.5 m/s, plus the jumps
+  compile: auto                 # torch.compile the manager sections (auto: on CUDA when Triton is installed)
 
   actions:
     joints:

@@ -51,7 +51,9 @@ class StepGraph:
         self.failed: str | None = None
 
     def invalidate(self) -> None:
+        """Capture again, after one eager step (a compiled section may recompile; capture cannot compile)."""
         self.graphs = None
+        self._warmup = max(self._warmup, 1)
 
     def _reset_and_pack(self) -> None:
         env = self.env
