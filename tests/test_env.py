@@ -88,3 +88,32 @@ def test_vecenv_reports_nan_observations_once_per_iteration(env):
             vec.step(torch.zeros(8, 4))
     finally:
         env.observation_manager.compute = original
+
+
+def test_compiled_step_matches_the_eager_step():
+    """env.compile=true (torch.compile of the manager sections) computes what the eager step computes.
+
+    Noise off and no reset, push or command change in the window: the two envs then draw no random number
+    that matters, so their outputs must agree although compiled code draws from other random streams.
+    """
+
+    def build(compiled: bool):
+        cfg = compose_task("drive")
+        cfg["env"].update(num_envs=8, compile=compiled)
+        cfg["env"]["observations"]["actor"]["enable_noise"] = False
+        cfg["env"]["commands"]["twist"]["params"]["resampling_s"] = [100.0, 100.0]
+        cfg["env"]["events"]["push"]["interval_s"] = [100.0, 100.0]
+        torch.manual_seed(0)
+        return make_env(cfg, log=False)
+
+    eager, compiled = build(False), build(True)
+    assert compiled.compiled and not eager.compiled
+    gen = torch.Generator().manual_seed(1)
+    for _ in range(12):
+        action = torch.rand(8, 4, generator=gen) * 2 - 1
+        obs_e, rew_e, done_e, _ = eager.step(action)
+        obs_c, rew_c, done_c, _ = compiled.step(action)
+        assert not done_e.any()
+        torch.testing.assert_close(obs_c, obs_e, rtol=1e-4, atol=1e-5)
+        torch.testing.assert_close(rew_c, rew_e, rtol=1e-4, atol=1e-5)
+        assert torch.equal(done_c, done_e)
