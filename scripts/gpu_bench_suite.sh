@@ -1,13 +1,29 @@
 #!/usr/bin/env bash
-# The whole GPU benchmark of docs/benchmarks.md, in one device call (about 8 minutes on an H100 with a
-# cold kernel cache): the GPU-only tests (graphed PPO update, capture recovery, env-step re-capture),
-# a kernel profile of the env step, (a)/(b)/(c) at 1024, 4096 and 8192 worlds, and two switches that
-# price single changes at 4096 worlds (the second also shows any host sync that breaks the PPO capture).
+# The GPU benchmark of docs/benchmarks.md in parts that each fit one device call (run from the repo root
+# after the wheels are installed in /tmp/site):
+#   scripts/gpu_bench_suite.sh probe     Triton present?, the PPO-capture bisect, the eager-manager profile
+#   scripts/gpu_bench_suite.sh compiled  the profile with env.compile=true, PPO at 4096 with its switches
+#   scripts/gpu_bench_suite.sh table     (a), (b), (c) at 1024, 4096 and 8192 worlds
+#   scripts/gpu_bench_suite.sh tests     the GPU-only tests (CUDA graphs, graphed PPO update)
 set -uo pipefail
 export PYTHONPATH=/tmp/site:$PWD PYTHONUNBUFFERED=1 GIT_PYTHON_REFRESH=quiet
 OUT=${OUT:-/tmp/out}; mkdir -p "$OUT"
-timeout 200 python3 -m pytest -q -rxX tests/test_fast_ppo.py tests/test_cuda_graphs.py 2>&1 | tail -12
-timeout 200 bash scripts/gpu_bench.sh "[4096]" env profile profile=true | grep -v "^\[umv" | tail -32
-timeout 300 bash scripts/gpu_bench.sh "[1024,4096,8192]" all all eager=false | tail -6
-timeout 60 bash scripts/gpu_bench.sh "[4096]" env set_const sim.recompute_inertial_constants=true | tail -1
-timeout 80 bash scripts/gpu_bench.sh "[4096]" ppo graphed_update agent.algorithm.cuda_graph_update=true 2>&1 | grep -i "warn\|sync\|graph\|^|" | tail -12
+quiet() { grep -v "^\[umv\|^Warning\|^ \{4,\}\|Evaluated static\|MLPModel\|Sequential\|Linear\|ELU\|^)"; }
+case "${1:-probe}" in
+  probe)
+    python3 -c "import torch, triton; print('torch', torch.__version__, 'triton', triton.__version__)" 2>&1 | tail -1
+    timeout 120 python3 scripts/ppo_capture_bisect.py 2>&1 | grep "|\|Error" | tail -26
+    timeout 300 bash scripts/gpu_bench.sh "[4096]" env eager_managers profile=true env.compile=false 2>&1 | quiet | tail -16
+    ;;
+  compiled)
+    timeout 240 bash scripts/gpu_bench.sh "[4096]" env compiled_managers profile=true env.compile=true 2>&1 | quiet | tail -16
+    timeout 120 bash scripts/gpu_bench.sh "[4096]" ppo ppo 2>&1 | quiet | grep "^{"
+    timeout 150 bash scripts/gpu_bench.sh "[4096]" ppo ppo_compiled_models +agent.torch_compile_mode=default 2>&1 | quiet | grep "^{"
+    ;;
+  table)
+    timeout 500 bash scripts/gpu_bench.sh "[1024,4096,8192]" all table eager=false "${@:2}" 2>&1 | quiet | tail -8
+    ;;
+  tests)
+    timeout 500 python3 -m pytest -q -rxX tests/test_fast_ppo.py tests/test_cuda_graphs.py 2>&1 | tail -12
+    ;;
+esac
