@@ -1,8 +1,9 @@
 #!/usr/bin/env bash
 # The GPU benchmark of docs/benchmarks.md in parts that each fit one device call (run from the repo root
 # after the wheels are installed in /tmp/site):
-#   scripts/gpu_bench_suite.sh probe     Triton present?, the PPO-capture bisect, the eager-manager profile
-#   scripts/gpu_bench_suite.sh compiled  the profile with env.compile=true, PPO at 4096 with its switches
+#   scripts/gpu_bench_suite.sh probe     Triton present?, the PPO-capture bisect, the profile with
+#                                        env.compile=true, PPO at 4096 with and without compiled models
+#   scripts/gpu_bench_suite.sh eager     the profile with env.compile=false
 #   scripts/gpu_bench_suite.sh table     (a), (b), (c) at 1024, 4096 and 8192 worlds
 #   scripts/gpu_bench_suite.sh tests     the GPU-only tests (CUDA graphs, graphed PPO update)
 set -uo pipefail
@@ -12,13 +13,13 @@ quiet() { grep -v "^\[umv\|^Warning\|^ \{4,\}\|Evaluated static\|MLPModel\|Seque
 case "${1:-probe}" in
   probe)
     python3 -c "import torch, triton; print('torch', torch.__version__, 'triton', triton.__version__)" 2>&1 | tail -1
-    timeout 120 python3 scripts/ppo_capture_bisect.py 2>&1 | grep "|\|Error" | tail -26
-    timeout 300 bash scripts/gpu_bench.sh "[4096]" env eager_managers profile=true env.compile=false 2>&1 | quiet | tail -16
-    ;;
-  compiled)
-    timeout 240 bash scripts/gpu_bench.sh "[4096]" env compiled_managers profile=true env.compile=true 2>&1 | quiet | tail -16
+    timeout 90 python3 scripts/ppo_capture_bisect.py 2>&1 | grep "|\|Error" | tail -26
+    timeout 280 bash scripts/gpu_bench.sh "[4096]" env compiled_managers profile=true env.compile=true 2>&1 | quiet | tail -16
     timeout 120 bash scripts/gpu_bench.sh "[4096]" ppo ppo 2>&1 | quiet | grep "^{"
     timeout 150 bash scripts/gpu_bench.sh "[4096]" ppo ppo_compiled_models +agent.torch_compile_mode=default 2>&1 | quiet | grep "^{"
+    ;;
+  eager)
+    timeout 300 bash scripts/gpu_bench.sh "[4096]" env eager_managers profile=true env.compile=false 2>&1 | quiet | tail -16
     ;;
   table)
     timeout 500 bash scripts/gpu_bench.sh "[1024,4096,8192]" all table eager=false "${@:2}" 2>&1 | quiet | tail -8
