@@ -1,8 +1,8 @@
 #!/usr/bin/env bash
 # The GPU benchmark of docs/benchmarks.md in parts that each fit one device call (run from the repo root
 # after the wheels are installed in /tmp/site):
-#   scripts/gpu_bench_suite.sh probe     Triton present?, the PPO-capture bisect, the profile with
-#                                        env.compile=true, PPO at 4096 with and without compiled models
+#   scripts/gpu_bench_suite.sh probe     Triton present?, the PPO-capture bisect, (a), (b), (c) at 4096
+#                                        worlds with the section profile, PPO with compiled models
 #   scripts/gpu_bench_suite.sh eager     the profile with env.compile=false
 #   scripts/gpu_bench_suite.sh table     (a), (b), (c) at 1024, 4096 and 8192 worlds
 #   scripts/gpu_bench_suite.sh tests     the GPU-only tests (CUDA graphs, graphed PPO update)
@@ -14,9 +14,8 @@ case "${1:-probe}" in
   probe)
     python3 -c "import torch, triton; print('torch', torch.__version__, 'triton', triton.__version__)" 2>&1 | tail -1
     timeout 90 python3 scripts/ppo_capture_bisect.py 2>&1 | grep "|\|Error" | tail -26
-    timeout 280 bash scripts/gpu_bench.sh "[4096]" env compiled_managers profile=true env.compile=true 2>&1 | quiet | tail -16
-    timeout 120 bash scripts/gpu_bench.sh "[4096]" ppo ppo 2>&1 | quiet | grep "^{"
-    timeout 150 bash scripts/gpu_bench.sh "[4096]" ppo ppo_compiled_models +agent.torch_compile_mode=default 2>&1 | quiet | grep "^{"
+    timeout 300 bash scripts/gpu_bench.sh "[4096]" all probe eager=false profile=true 2>&1 | quiet | tail -17
+    timeout 100 bash scripts/gpu_bench.sh "[4096]" ppo ppo_compiled_models +agent.torch_compile_mode=default 2>&1 | quiet | grep "^{"
     ;;
   eager)
     timeout 300 bash scripts/gpu_bench.sh "[4096]" env eager_managers profile=true env.compile=false 2>&1 | quiet | tail -16
