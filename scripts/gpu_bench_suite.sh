@@ -14,7 +14,12 @@ case "${1:-probe}" in
   probe)
     python3 -c "import torch, triton; print('torch', torch.__version__, 'triton', triton.__version__)" 2>&1 | tail -1
     timeout 90 python3 scripts/ppo_capture_bisect.py 2>&1 | grep "|\|Error" | tail -26
-    timeout 300 bash scripts/gpu_bench.sh "[4096]" all probe eager=false profile=true 2>&1 | quiet | tail -17
+    timeout 300 bash scripts/gpu_bench.sh "[4096]" all probe eager=false profile=true > "$OUT/probe.log" 2>&1
+    quiet < "$OUT/probe.log" | tail -17
+    if ! grep -q "^| 4096 |" "$OUT/probe.log"; then  # compiled managers failed: say why, measure without
+      grep -m3 "Error\|error:" "$OUT/probe.log"
+      timeout 200 bash scripts/gpu_bench.sh "[4096]" all probe_eager eager=false env.compile=false 2>&1 | quiet | tail -4
+    fi
     timeout 100 bash scripts/gpu_bench.sh "[4096]" ppo ppo_compiled_models +agent.torch_compile_mode=default 2>&1 | quiet | grep "^{"
     ;;
   eager)
