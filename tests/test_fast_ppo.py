@@ -53,9 +53,10 @@ def _obs(gen: torch.Generator, device: str = "cpu") -> TensorDict:
     ).to(device)
 
 
-def _rollout_and_update(alg, seed: int, device: str = "cpu") -> dict:
+def _rollout_and_update(alg, seed: int, device: str = "cpu", reseed: bool = True) -> dict:
     gen = torch.Generator().manual_seed(seed)
-    torch.manual_seed(seed)  # action sampling and the mini-batch permutation use the global generator
+    if reseed:
+        torch.manual_seed(seed)  # action sampling and the mini-batch permutation use the global generator
     obs = _obs(gen, device)
     with torch.inference_mode():
         for _ in range(STEPS):
@@ -69,6 +70,11 @@ def _rollout_and_update(alg, seed: int, device: str = "cpu") -> dict:
     return alg.update()
 
 
+def _snapshot(alg, losses: dict) -> dict:
+    params = [(n, p.detach().clone()) for net in (alg.actor, alg.critic) for n, p in net.named_parameters()]
+    return {**losses, "lr": alg.learning_rate, "params": params}
+
+
 @pytest.mark.parametrize("lr", [1e-3, 5e-2])  # 5e-2 drives the KL far above target: the schedule acts
 def test_fast_update_matches_stock_rsl_rl(lr):
     torch.manual_seed(0)
@@ -77,22 +83,23 @@ def test_fast_update_matches_stock_rsl_rl(lr):
     fast = FastPPO.construct_algorithm(init, _Env(), _cfg("umv_lab.rl.fast_ppo:FastPPO", lr), "cpu")
     fast.actor.load_state_dict(copy.deepcopy(stock.actor.state_dict()))
     fast.critic.load_state_dict(copy.deepcopy(stock.critic.state_dict()))
-    for it in range(2):
-        a = _rollout_and_update(stock, seed=10 + it)
-        b = _rollout_and_update(fast, seed=10 + it)
+    # One seed for both runs, then the global generator runs on through rollouts and updates: the
+    # random numbers an update draws decide the next rollout's actions, so they must be rsl-rl's too.
+    runs = []
+    for alg in (stock, fast):
+        torch.manual_seed(10)
+        runs.append([_snapshot(alg, _rollout_and_update(alg, seed=10 + it, reseed=False)) for it in range(2)])
+    for it, (a, b) in enumerate(zip(*runs)):
         for key in ("value", "surrogate", "entropy"):
             assert b[key] == pytest.approx(a[key], rel=1e-4, abs=1e-6), key
-        assert fast.learning_rate == pytest.approx(stock.learning_rate, rel=1e-6)
-        for (name, p), q in zip(stock.actor.named_parameters(), fast.actor.parameters()):
-            assert torch.allclose(p, q, atol=1e-5), f"actor {name} differs after update {it}"
-        for p, q in zip(stock.critic.parameters(), fast.critic.parameters()):
-            assert torch.allclose(p, q, atol=1e-5)
+        assert b["lr"] == pytest.approx(a["lr"], rel=1e-6)
+        for (name, p), (_, q) in zip(a["params"], b["params"]):
+            assert torch.allclose(p, q, atol=1e-5), f"{name} differs after update {it}"
     if lr == 5e-2:
         assert stock.learning_rate < lr, "the adaptive schedule should have lowered the learning rate"
 
 
 @pytest.mark.skipif(not torch.cuda.is_available(), reason="CUDA-graph update needs a GPU")
-@pytest.mark.xfail(reason="the capture failed on an H200 on 2026-12-15; cause not found yet", strict=False)
 def test_graphed_update_matches_the_eager_update_on_cuda():
     """The CUDA-graph replay of the mini-batch step gives FastPPO's eager losses and parameters."""
     torch.manual_seed(0)

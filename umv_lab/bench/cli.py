@@ -3,8 +3,8 @@
 Options (key=value): ``sim.device`` (cpu), ``num_envs`` (list, default 64,256 on CPU and
 1024,4096,8192 on CUDA), ``task`` (drive), ``steps`` (policy steps timed), ``iterations`` (PPO
 iterations timed), ``eager`` (also time without graph capture, default true for physics),
-``out`` (write the table as JSON), ``profile`` (GPU time, kernels and costliest kernels of each
-section of the env step, CUDA only).
+``out`` (write the table as JSON), ``profile`` (time of each section of the env step: on CUDA GPU time,
+kernels and costliest kernels; adds the physics section's rate and share to the row).
 Any other ``key=value`` / ``~key`` argument overrides the task config, as in ``umv train``.
 """
 
@@ -87,8 +87,11 @@ def bench_physics(task: str, device: str, n: int, steps: int, use_graph: bool, o
     return n * steps / (time.perf_counter() - t0)
 
 
-def bench_env(task: str, device: str, n: int, steps: int, overrides: list[str], profile: bool = False) -> float:
-    """Policy steps/s of the full environment step with every manager of ``task``."""
+def bench_env(
+    task: str, device: str, n: int, steps: int, overrides: list[str], profile: bool = False
+) -> tuple[float, dict[str, float]]:
+    """Policy steps/s of the full environment step with every manager of ``task``; with ``profile``, also the
+    section profile's figures (the physics section's rate in the env's own states and its share)."""
     from umv_lab.envs.factory import make_env
 
     env = make_env(_cfg(task, device, n, overrides=overrides), log=False)
@@ -102,11 +105,12 @@ def bench_env(task: str, device: str, n: int, steps: int, overrides: list[str], 
             env.step(act.uniform_(-1, 1))
     _sync(device)
     rate = n * steps / (time.perf_counter() - t0)
-    if profile and device.startswith("cuda"):
+    extra: dict[str, float] = {}
+    if profile:
         from umv_lab.bench.profile import print_section_profile
 
-        print_section_profile(env, act)
-    return rate
+        extra = print_section_profile(env, act, steps=min(steps, 50))
+    return rate, extra
 
 
 def bench_ppo(task: str, device: str, n: int, iterations: int, overrides: list[str]) -> tuple[float, float]:
@@ -162,7 +166,8 @@ def run_bench(args: list[str]) -> int:
             if o["eager"]:
                 row["physics_eager"] = bench_physics(o["task"], device, n, max(o["steps"] // 5, 5), False, ov)
         if mode in ("env", "all"):
-            row["env"] = bench_env(o["task"], device, n, o["steps"], ov, bool(o["profile"]))
+            row["env"], profiled = bench_env(o["task"], device, n, o["steps"], ov, bool(o["profile"]))
+            row.update(profiled)
         if mode in ("ppo", "all"):
             row["ppo"], row["ppo_update_s"] = bench_ppo(o["task"], device, n, o["iterations"], ov)
         if "physics_graph" in row:
@@ -171,7 +176,7 @@ def run_bench(args: list[str]) -> int:
                     row[f"{k}/physics"] = row[k] / row["physics_graph"]
         rows.append(row)
         print(json.dumps({k: (round(v, 3) if isinstance(v, float) else v) for k, v in row.items()}), flush=True)
-    keys = [k for k in rows[0] if k not in ("num_envs", "ppo_update_s")]
+    keys = [k for k in rows[0] if k not in ("num_envs", "ppo_update_s", "physics_in_env", "env/physics_in_env")]
     print(f"\nenv-steps/s on {hardware(device)}, task {o['task']}, {device}" + (f", overrides {ov}" if ov else ""))
     print("| worlds | " + " | ".join(keys) + " |")
     print("|---" * (len(keys) + 1) + "|")

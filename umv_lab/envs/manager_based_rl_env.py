@@ -67,17 +67,20 @@ class ManagerBasedRlEnv:
             self._step_graph = StepGraph(self)
 
     def _section_functions(self, compiled: bool) -> dict[str, Callable[..., None]]:
-        """The step's manager sections, each ``torch.compile``d (elementwise chains fused) if ``compiled``."""
-        fns: dict[str, Callable[..., None]] = {
+        """The step's manager sections, the pure-torch ones ``torch.compile``d (elementwise chains fused) if
+        ``compiled``. Resets stay eager: their Warp launches would split them into pieces that dynamo
+        recompiles on every call (seen on an H200)."""
+        pure: dict[str, Callable[..., None]] = {
             "actions": self._process_actions,
             "terminations": self._compute_terminations,
             "rewards": self._compute_rewards,
-            "resets": self._reset_finished,
             "interval_events": self._interval_events,
             "commands": self._update_commands,
             "observations": self._compute_observations,
         }
-        return {k: torch.compile(f, dynamic=False) for k, f in fns.items()} if compiled else fns
+        if compiled:
+            pure = {k: torch.compile(f, dynamic=False) for k, f in pure.items()}
+        return {**pure, "resets": self._reset_finished}
 
     # ------------------------------------------------------------------------------------- helpers
     @property

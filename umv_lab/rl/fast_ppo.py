@@ -77,10 +77,23 @@ class FastPPO(PPO):
         )
         lr.copy_(new)
 
+    def _update_action_distribution(self, obs: Any) -> None:
+        """What ``actor(obs, stochastic_output=True)`` does in rsl-rl's update, minus the unused sample.
+
+        rsl-rl samples an action only to set the distribution and throws it away; ``torch.normal`` with a
+        tensor standard deviation checks it on the host (a synchronisation, which broke the CUDA-graph
+        capture on an H200). The same number of normal draws is taken from the generator, so the random
+        stream, and every later mini-batch permutation, stays rsl-rl's.
+        """
+        actor = self.actor
+        mean = actor.mlp(actor.get_latent(obs))
+        actor.distribution.update(mean)
+        torch.randn_like(mean)
+
     def train_mini_batch(self, batch: Any, adaptive: bool) -> torch.Tensor:
         """One optimisation step on ``batch`` with rsl-rl's PPO loss (and the adaptive learning-rate step);
         gradients must be zero or None. Returns ``(value_loss, surrogate, entropy)`` ``(3,)``, detached."""
-        self.actor(batch.observations, stochastic_output=True)
+        self._update_action_distribution(batch.observations)
         log_prob = self.actor.get_output_log_prob(batch.actions)
         values = self.critic(batch.observations)
         entropy = self.actor.output_entropy.mean()

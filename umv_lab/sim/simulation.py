@@ -189,7 +189,6 @@ class Simulation:
         self.solver.reset(self.state_0, world_mask=self._world_mask_wp, flags=newton.StateFlags.NONE)
         newton.eval_fk(self.model, self.state_0.joint_q, self.state_0.joint_qd, self.state_0, mask=self._reset_mask_wp)
 
-    @torch.compiler.disable  # Warp launches: a compiled manager section calls them as they are
     def _launch_captured(self, key: object, fn: Callable[[], None]) -> None:
         """Run ``fn`` (idempotent Warp launches reading device arrays) through a graph captured on first use.
 

@@ -2,9 +2,8 @@
 
 Each manager section of the env step (rewards, terminations, resets, observations, ...) is a chain of
 small elementwise torch ops on ``(N, k)`` tensors; on a GPU each op is one kernel whose launch latency,
-not its arithmetic, is what the step pays. Inductor fuses such chains into a few Triton kernels. Warp
-launches inside a section (resets, model notifications) are excluded from tracing with
-``torch.compiler.disable`` and run as they are.
+not its arithmetic, is what the step pays. Inductor fuses such chains into a few Triton kernels. The
+resets, which launch Warp kernels, stay eager (see ``ManagerBasedRlEnv._section_functions``).
 """
 
 from __future__ import annotations
