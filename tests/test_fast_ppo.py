@@ -99,6 +99,21 @@ def test_fast_update_matches_stock_rsl_rl(lr):
         assert stock.learning_rate < lr, "the adaptive schedule should have lowered the learning rate"
 
 
+def test_rollout_and_update_never_call_torch_normal(monkeypatch):
+    """``torch.normal`` with a tensor std checks it on the host: a sync per policy step in the rollout, and
+    the op that broke the CUDA-graph capture of the update on an H200. FastPPO must not call it."""
+    fast = FastPPO.construct_algorithm(
+        _obs(torch.Generator().manual_seed(1)), _Env(), _cfg("umv_lab.rl.fast_ppo:FastPPO", 1e-3), "cpu"
+    )
+
+    def forbidden(*args, **kwargs):
+        raise AssertionError("torch.normal called")
+
+    monkeypatch.setattr(torch, "normal", forbidden)
+    losses = _rollout_and_update(fast, seed=3)
+    assert all(torch.isfinite(torch.tensor(v)) for v in losses.values())
+
+
 @pytest.mark.skipif(not torch.cuda.is_available(), reason="CUDA-graph update needs a GPU")
 def test_graphed_update_matches_the_eager_update_on_cuda():
     """The CUDA-graph replay of the mini-batch step gives FastPPO's eager losses and parameters."""

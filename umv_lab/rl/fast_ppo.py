@@ -4,11 +4,13 @@ rsl-rl's ``PPO.update`` reads five scalars back to the host per mini-batch (the 
 adaptive learning rate and three losses), so the CPU waits for the GPU 100 times per iteration and
 cannot queue work ahead. ``FastPPO`` computes the same losses with the learning rate as a device
 tensor (the adaptive rule evaluated with ``torch.where``), keeps the loss sums on the device, and
-uses the fused Adam kernel; the only host reads happen once, after the last mini-batch. Acting and
-storage are rsl-rl's own. Select it with ``agent.algorithm.class_name: umv_lab.rl.fast_ppo:FastPPO``.
-With ``cuda_graph_update: true`` (experimental, off by default: its capture failed on an H200 on
-2026-12-15, see docs/benchmarks.md) every mini-batch step after the first update replays as one CUDA
-graph (``umv_lab/rl/graph_update.py``). Recurrent models, RND, symmetry, mixed
+uses the fused Adam kernel; the only host reads happen once, after the last mini-batch. Acting draws
+its Gaussian sample as ``randn * std + mean`` (the same numbers as rsl-rl's ``torch.normal``, without
+its host-side check of ``std``: one synchronisation per policy step less); storage is rsl-rl's own.
+Select it with ``agent.algorithm.class_name: umv_lab.rl.fast_ppo:FastPPO``. With
+``cuda_graph_update: true`` (off by default: not yet run on a GPU since its capture was fixed, see
+docs/benchmarks.md) every mini-batch step after the first update replays as one CUDA graph
+(``umv_lab/rl/graph_update.py``). Recurrent models, RND, symmetry, mixed
 precision and multi-GPU runs fall back to rsl-rl's update.
 """
 
@@ -21,6 +23,8 @@ from typing import Any
 
 import torch
 from rsl_rl.algorithms import PPO
+from rsl_rl.modules import GaussianDistribution
+from tensordict import TensorDict
 from torch import nn
 
 from umv_lab.rl.graph_update import GraphedMiniBatch
@@ -78,22 +82,46 @@ class FastPPO(PPO):
         lr.copy_(new)
 
     def _update_action_distribution(self, obs: Any) -> None:
-        """What ``actor(obs, stochastic_output=True)`` does in rsl-rl's update, minus the unused sample.
-
-        rsl-rl samples an action only to set the distribution and throws it away; ``torch.normal`` with a
-        tensor standard deviation checks it on the host (a synchronisation, which broke the CUDA-graph
-        capture on an H200). The same number of normal draws is taken from the generator, so the random
-        stream, and every later mini-batch permutation, stays rsl-rl's.
-        """
+        """Set the actor's action distribution for ``obs``: ``actor(obs, stochastic_output=True)`` without
+        its sample (MLP actors; others go through the actor's own forward)."""
         actor = self.actor
-        mean = actor.mlp(actor.get_latent(obs))
-        actor.distribution.update(mean)
-        torch.randn_like(mean)
+        if hasattr(actor, "get_latent") and hasattr(actor, "mlp") and actor.distribution is not None:
+            actor.distribution.update(actor.mlp(actor.get_latent(obs)))
+        else:
+            actor(obs, stochastic_output=True)
+
+    def _sample_actions(self) -> torch.Tensor:
+        """A sample of the current action distribution, drawn without synchronising.
+
+        ``torch.normal(mean, std)`` (rsl-rl's Gaussian sample) checks ``std >= 0`` on the host, a
+        synchronisation every policy step and the op that broke the CUDA-graph capture of the update on
+        an H200. It computes ``normal(0, 1) * std + mean``; so does this, from the same generator, so the
+        numbers are the same. Other distributions sample as rsl-rl does.
+        """
+        dist = self.actor.distribution
+        if isinstance(dist, GaussianDistribution):
+            mean = dist.mean
+            return torch.randn_like(mean) * dist.std + mean
+        return dist.sample()
+
+    def act(self, obs: TensorDict) -> torch.Tensor:
+        """rsl-rl's ``PPO.act`` (sample actions, record the transition) with the sync-free sample."""
+        if not self._fast_path():
+            return super().act(obs)
+        self.transition.hidden_states = (None, None)
+        self._update_action_distribution(obs)
+        self.transition.actions = self._sample_actions().detach()
+        self.transition.values = self.critic(obs).detach()
+        self.transition.actions_log_prob = self.actor.get_output_log_prob(self.transition.actions).detach()
+        self.transition.distribution_params = tuple(p.detach() for p in self.actor.output_distribution_params)
+        self.transition.observations = obs
+        return self.transition.actions
 
     def train_mini_batch(self, batch: Any, adaptive: bool) -> torch.Tensor:
         """One optimisation step on ``batch`` with rsl-rl's PPO loss (and the adaptive learning-rate step);
         gradients must be zero or None. Returns ``(value_loss, surrogate, entropy)`` ``(3,)``, detached."""
         self._update_action_distribution(batch.observations)
+        self._sample_actions()  # rsl-rl draws (and discards) a sample here: same random stream
         log_prob = self.actor.get_output_log_prob(batch.actions)
         values = self.critic(batch.observations)
         entropy = self.actor.output_entropy.mean()
