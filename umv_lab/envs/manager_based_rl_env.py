@@ -16,7 +16,7 @@ from umv_lab.managers.observation_manager import ObservationManager
 from umv_lab.managers.reward_manager import RewardManager
 from umv_lab.managers.termination_manager import TerminationManager
 from umv_lab.sim.simulation import Simulation
-from umv_lab.utils.compile import use_compile
+from umv_lab.utils.compile import compile_after_first_call, use_compile
 
 
 class ManagerBasedRlEnv:
@@ -43,6 +43,7 @@ class ManagerBasedRlEnv:
         self.episode_length_buf = torch.zeros(self.num_envs, dtype=torch.long, device=self.device)
         self.randomizer = sim.randomizer
         self.nonfinite_count = torch.zeros((), dtype=torch.long, device=self.device)
+        self.tensor_cache: dict = {}  # constant tensors of the terms (``mdp/indexing.cached_tensor``)
         self.extras: dict[str, Any] = {}
         # managers (commands first: observations and rewards read them)
         self.command_manager = CommandManager(self, cfg.get("commands") or {})
@@ -79,7 +80,7 @@ class ManagerBasedRlEnv:
             "observations": self._compute_observations,
         }
         if compiled:
-            pure = {k: torch.compile(f, dynamic=False) for k, f in pure.items()}
+            pure = {k: compile_after_first_call(f) for k, f in pure.items()}
         return {**pure, "resets": self._reset_finished}
 
     # ------------------------------------------------------------------------------------- helpers

@@ -9,6 +9,8 @@ resets, which launch Warp kernels, stay eager (see ``ManagerBasedRlEnv._section_
 from __future__ import annotations
 
 import importlib.util
+from collections.abc import Callable
+from typing import Any
 
 import torch
 
@@ -24,3 +26,19 @@ def use_compile(setting: object, device: torch.device) -> bool:
     if setting == "auto":
         return device.type == "cuda" and importlib.util.find_spec("triton") is not None
     return bool(setting)
+
+
+def compile_after_first_call(fn: Callable[..., None]) -> Callable[..., None]:
+    """``fn`` (returning nothing) run eagerly once, then through ``torch.compile``: the eager call builds the
+    cached constant tensors and lazy state, so the compiled trace finds them and needs no graph break."""
+    compiled: Callable[..., None] | None = None
+
+    def run(*args: Any) -> None:
+        nonlocal compiled
+        if compiled is None:
+            fn(*args)
+            compiled = torch.compile(fn, dynamic=False)
+        else:
+            compiled(*args)
+
+    return run
