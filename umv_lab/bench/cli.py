@@ -176,7 +176,7 @@ def run_bench(args: list[str]) -> int:
                     row[f"{k}/physics"] = row[k] / row["physics_graph"]
         rows.append(row)
         print(json.dumps({k: (round(v, 3) if isinstance(v, float) else v) for k, v in row.items()}), flush=True)
-    keys = [k for k in rows[0] if k not in ("num_envs", "ppo_update_s", "physics_in_env", "env/physics_in_env")]
+    keys = [k for k in rows[0] if k not in ("num_envs", "ppo_update_s")]
     print(f"\nenv-steps/s on {hardware(device)}, task {o['task']}, {device}" + (f", overrides {ov}" if ov else ""))
     print("| worlds | " + " | ".join(keys) + " |")
     print("|---" * (len(keys) + 1) + "|")
