@@ -3,8 +3,9 @@
 Options (key=value): ``sim.device`` (cpu), ``num_envs`` (list, default 64,256 on CPU and
 1024,4096,8192 on CUDA), ``task`` (drive), ``steps`` (policy steps timed), ``iterations`` (PPO
 iterations timed), ``eager`` (also time without graph capture, default true for physics),
-``out`` (write the table as JSON), ``profile`` (time of each section of the env step: on CUDA GPU time,
-kernels and costliest kernels; adds the physics section's rate and share to the row).
+``out`` (write the table as JSON), ``profile`` (time of each section of the env step: on CUDA GPU
+time, kernels and costliest kernels; adds the physics section's rate and share to the row),
+``env_states`` (also time the physics alone from the states the env produces, random actions).
 Any other ``key=value`` / ``~key`` argument overrides the task config, as in ``umv train``.
 """
 
@@ -30,6 +31,7 @@ OPTIONS = {
     "eager": True,
     "out": None,
     "profile": False,
+    "env_states": False,
 }
 
 
@@ -69,7 +71,7 @@ def _cfg(task: str, device: str, n: int, use_graph: bool = True, overrides: list
 
 
 def bench_physics(task: str, device: str, n: int, steps: int, use_graph: bool, overrides: list[str]) -> float:
-    """Policy steps/s of the simulation alone (random setpoints, no managers)."""
+    """Policy steps/s of the simulation alone: from rest, zero setpoints, no managers."""
     from umv_lab.config.loader import sim_cfg
     from umv_lab.sim.simulation import Simulation
 
@@ -84,6 +86,26 @@ def bench_physics(task: str, device: str, n: int, steps: int, use_graph: bool, o
         sim.set_joint_targets(pos, pos)
         sim.step()
     _sync(device)
+    return n * steps / (time.perf_counter() - t0)
+
+
+def bench_physics_in_env_states(task: str, device: str, n: int, steps: int, overrides: list[str]) -> float:
+    """Policy steps/s of the simulation alone from the states the full env produces: 100 env steps with
+    random actions first (falls, resets, pushes), then only the action terms and the captured substeps,
+    with random actions. Contact work depends on the states; this separates it from the managers' cost."""
+    from umv_lab.envs.factory import make_env
+
+    env = make_env(_cfg(task, device, n, overrides=overrides), log=False)
+    act = torch.zeros(n, env.action_manager.action_dim, device=env.device)
+    with torch.inference_mode():
+        for _ in range(100):
+            env.step(act.uniform_(-1, 1))
+        _sync(device)
+        t0 = time.perf_counter()
+        for _ in range(steps):
+            env.action_manager.process(act.uniform_(-1, 1))
+            env.sim.step()
+        _sync(device)
     return n * steps / (time.perf_counter() - t0)
 
 
@@ -163,6 +185,8 @@ def run_bench(args: list[str]) -> int:
         row: dict[str, Any] = {"num_envs": n}
         if mode in ("physics", "all"):
             row["physics_graph"] = bench_physics(o["task"], device, n, o["steps"], True, ov)
+            if o["env_states"]:
+                row["physics_env_states"] = bench_physics_in_env_states(o["task"], device, n, o["steps"], ov)
             if o["eager"]:
                 row["physics_eager"] = bench_physics(o["task"], device, n, max(o["steps"] // 5, 5), False, ov)
         if mode in ("env", "all"):
