@@ -2,7 +2,8 @@
 # The GPU benchmark of docs/benchmarks.md in parts that each fit one device call (run from the repo root
 # after the wheels are installed in /tmp/site):
 #   scripts/gpu_bench_suite.sh probe     Triton present?, the PPO-capture bisect, (a), (b), (c) at 4096
-#                                        worlds with the section profile, PPO with compiled models
+#                                        worlds with the section profile and the physics from the env's
+#                                        states, PPO with the graphed update
 #   scripts/gpu_bench_suite.sh eager     the profile with env.compile=false
 #   scripts/gpu_bench_suite.sh table     (a), (b), (c) at 1024, 4096 and 8192 worlds
 #   scripts/gpu_bench_suite.sh tests     the GPU-only tests (CUDA graphs, graphed PPO update)
@@ -14,13 +15,13 @@ case "${1:-probe}" in
   probe)
     python3 -c "import torch, triton; print('torch', torch.__version__, 'triton', triton.__version__)" 2>&1 | tail -1
     timeout 90 python3 scripts/ppo_capture_bisect.py 2>&1 | grep "|\|Error" | tail -26
-    timeout 300 bash scripts/gpu_bench.sh "[4096]" all probe eager=false profile=true > "$OUT/probe.log" 2>&1
-    quiet < "$OUT/probe.log" | tail -17
+    timeout 300 bash scripts/gpu_bench.sh "[4096]" all probe eager=false profile=true env_states=true > "$OUT/probe.log" 2>&1
+    grep "^The env\|^| \|^|---\|^{\|^env-steps\|capture" "$OUT/probe.log"
     if ! grep -q "^| 4096 |" "$OUT/probe.log"; then  # compiled managers failed: say why, measure without
       grep -m3 "Error\|error:" "$OUT/probe.log"
       timeout 200 bash scripts/gpu_bench.sh "[4096]" all probe_eager eager=false env.compile=false 2>&1 | quiet | tail -4
     fi
-    timeout 100 bash scripts/gpu_bench.sh "[4096]" ppo ppo_compiled_models +agent.torch_compile_mode=default 2>&1 | quiet | grep "^{"
+    timeout 100 bash scripts/gpu_bench.sh "[4096]" ppo graphed agent.algorithm.cuda_graph_update=true 2>&1 | grep "^{\|capture"
     ;;
   eager)
     timeout 300 bash scripts/gpu_bench.sh "[4096]" env eager_managers profile=true env.compile=false 2>&1 | quiet | tail -16
