@@ -11,7 +11,8 @@ Select it with ``agent.algorithm.class_name: umv_lab.rl.fast_ppo:FastPPO``. With
 ``cuda_graph_update: true`` (off by default: not yet run on a GPU since its capture was fixed, see
 docs/benchmarks.md) every mini-batch step after the first update replays as one CUDA graph
 (``umv_lab/rl/graph_update.py``). Recurrent models, RND, symmetry, mixed
-precision and multi-GPU runs fall back to rsl-rl's update.
+precision, multi-GPU runs and actors other than rsl-rl's MLP/CNN models fall back to rsl-rl's act and
+update.
 """
 
 from __future__ import annotations
@@ -59,7 +60,9 @@ class FastPPO(PPO):
         self._updates = 0
 
     def _fast_path(self) -> bool:
-        return not (
+        actor = self.actor
+        mlp_actor = hasattr(actor, "get_latent") and hasattr(actor, "mlp") and actor.distribution is not None
+        return mlp_actor and not (
             self.actor.is_recurrent
             or self.critic.is_recurrent
             or self.rnd
@@ -82,13 +85,10 @@ class FastPPO(PPO):
         lr.copy_(new)
 
     def _update_action_distribution(self, obs: Any) -> None:
-        """Set the actor's action distribution for ``obs``: ``actor(obs, stochastic_output=True)`` without
-        its sample (MLP actors; others go through the actor's own forward)."""
+        """Set the actor's action distribution for ``obs``: ``actor(obs, stochastic_output=True)`` (rsl-rl's
+        MLP and CNN models) without its sample."""
         actor = self.actor
-        if hasattr(actor, "get_latent") and hasattr(actor, "mlp") and actor.distribution is not None:
-            actor.distribution.update(actor.mlp(actor.get_latent(obs)))
-        else:
-            actor(obs, stochastic_output=True)
+        actor.distribution.update(actor.mlp(actor.get_latent(obs)))
 
     def _sample_actions(self) -> torch.Tensor:
         """A sample of the current action distribution, drawn without synchronising.
