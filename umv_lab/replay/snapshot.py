@@ -15,7 +15,11 @@ import numpy as np
 from umv_lab.replay.episode import Episode, _quat_apply
 from umv_lab.replay.rerun_writer import BODY_COLORS
 
-_BOX_FACES = [(0, 1, 3, 2), (4, 5, 7, 6), (0, 1, 5, 4), (2, 3, 7, 6), (0, 2, 6, 4), (1, 3, 7, 5)]
+_BOX_QUADS = [(0, 1, 3, 2), (4, 5, 7, 6), (0, 1, 5, 4), (2, 3, 7, 6), (0, 2, 6, 4), (1, 3, 7, 5)]
+# Triangles only: matplotlib pads ragged polygon lists with uninitialised memory and autoscales over it
+# (matplotlib 3.11 ``Poly3DCollection._get_vector``), which made a snapshot fail at random with
+# "Axis limits cannot be NaN or Inf".
+_BOX_FACES = [tri for a, b, c, d in _BOX_QUADS for tri in ((a, b, c), (a, c, d))]
 _SIGNS = np.array(list(itertools.product((-1, 1), repeat=3)), dtype=np.float64)
 
 
@@ -52,7 +56,8 @@ def _draw_robot(ax: object, ep: Episode, slot: int, step: int, path: np.ndarray,
 
     polys = _body_polygons(ep, slot, step)
     colors = [np.array(BODY_COLORS.get(name, (180, 180, 180))) / 255.0 for name, _ in polys]
-    ax.add_collection3d(Poly3DCollection([p for _, p in polys], facecolors=colors, edgecolors="none"))
+    triangles = np.stack([p for _, p in polys])  # (P, 3, 3): one regular array, nothing padded
+    ax.add_collection3d(Poly3DCollection(triangles, facecolors=colors, edgecolors="none"))
     centre = path[step]
     half = 0.55
     ax.plot(path[:, 0], path[:, 1], np.zeros(len(path)), color="tab:blue", lw=0.8)
