@@ -55,7 +55,7 @@ def _stage(alg: FastPPO, gathered: GraphedMiniBatch, upto: str) -> None:
     batch = gathered._batch()  # the mini-batch gather of the graphed update
     if upto == "gather":
         return
-    alg.actor(batch.observations, stochastic_output=True)
+    alg._update_action_distribution(batch.observations)  # as FastPPO.train_mini_batch
     log_prob = alg.actor.get_output_log_prob(batch.actions)
     values = alg.critic(batch.observations)
     loss = (log_prob.mean() + values.square().mean()) - alg.actor.output_entropy.mean()
