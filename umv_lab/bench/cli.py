@@ -70,6 +70,23 @@ def _cfg(task: str, device: str, n: int, use_graph: bool = True, overrides: list
     return cfg
 
 
+def _timed_rate(device: str, n: int, steps: int, step: Any) -> float:
+    """Env-steps/s of ``steps`` calls of ``step()`` for ``n`` envs, between two device synchronisations."""
+    _sync(device)
+    t0 = time.perf_counter()
+    for _ in range(steps):
+        step()
+    _sync(device)
+    return n * steps / (time.perf_counter() - t0)
+
+
+def _env_and_action(task: str, device: str, n: int, overrides: list[str]) -> tuple[Any, torch.Tensor]:
+    from umv_lab.envs.factory import make_env
+
+    env = make_env(_cfg(task, device, n, overrides=overrides), log=False)
+    return env, torch.zeros(n, env.action_manager.action_dim, device=env.device)
+
+
 def bench_physics(task: str, device: str, n: int, steps: int, use_graph: bool, overrides: list[str]) -> float:
     """Policy steps/s of the simulation alone: from rest, zero setpoints, no managers."""
     from umv_lab.config.loader import sim_cfg
@@ -80,33 +97,18 @@ def bench_physics(task: str, device: str, n: int, steps: int, use_graph: bool, o
     pos = torch.zeros(n, n_act, device=sim.torch_device)
     for _ in range(5):
         sim.step()
-    _sync(device)
-    t0 = time.perf_counter()
-    for _ in range(steps):
-        sim.set_joint_targets(pos, pos)
-        sim.step()
-    _sync(device)
-    return n * steps / (time.perf_counter() - t0)
+    return _timed_rate(device, n, steps, lambda: (sim.set_joint_targets(pos, pos), sim.step()))
 
 
 def bench_physics_in_env_states(task: str, device: str, n: int, steps: int, overrides: list[str]) -> float:
     """Policy steps/s of the simulation alone from the states the full env produces: 100 env steps with
     random actions first (falls, resets, pushes), then only the action terms and the captured substeps,
     with random actions. Contact work depends on the states; this separates it from the managers' cost."""
-    from umv_lab.envs.factory import make_env
-
-    env = make_env(_cfg(task, device, n, overrides=overrides), log=False)
-    act = torch.zeros(n, env.action_manager.action_dim, device=env.device)
+    env, act = _env_and_action(task, device, n, overrides)
     with torch.inference_mode():
         for _ in range(100):
             env.step(act.uniform_(-1, 1))
-        _sync(device)
-        t0 = time.perf_counter()
-        for _ in range(steps):
-            env.action_manager.process(act.uniform_(-1, 1))
-            env.sim.step()
-        _sync(device)
-    return n * steps / (time.perf_counter() - t0)
+        return _timed_rate(device, n, steps, lambda: (env.action_manager.process(act.uniform_(-1, 1)), env.sim.step()))
 
 
 def bench_env(
@@ -114,19 +116,11 @@ def bench_env(
 ) -> tuple[float, dict[str, float]]:
     """Policy steps/s of the full environment step with every manager of ``task``; with ``profile``, also the
     section profile's figures (the physics section's rate in the env's own states and its share)."""
-    from umv_lab.envs.factory import make_env
-
-    env = make_env(_cfg(task, device, n, overrides=overrides), log=False)
-    act = torch.zeros(n, env.action_manager.action_dim, device=env.device)
+    env, act = _env_and_action(task, device, n, overrides)
     for _ in range(5):
         env.step(act)
-    _sync(device)
-    t0 = time.perf_counter()
     with torch.inference_mode():
-        for _ in range(steps):
-            env.step(act.uniform_(-1, 1))
-    _sync(device)
-    rate = n * steps / (time.perf_counter() - t0)
+        rate = _timed_rate(device, n, steps, lambda: env.step(act.uniform_(-1, 1)))
     extra: dict[str, float] = {}
     if profile:
         from umv_lab.bench.profile import print_section_profile

@@ -18,8 +18,12 @@ from typing import Any
 import torch
 
 
+def _sections(env: Any, action: torch.Tensor) -> list[tuple[str, Any]]:
+    return [*env.physics_sections(action), *env.reset_sections()]
+
+
 def _cpu_section_profile(env: Any, action: torch.Tensor, steps: int) -> list[dict[str, Any]]:
-    named = [*env.physics_sections(action), *env.reset_sections()]
+    named = _sections(env, action)
     totals = [0.0] * len(named)
     for _ in range(steps):
         action.uniform_(-1, 1)
@@ -40,7 +44,7 @@ def section_profile(env: Any, action: torch.Tensor, steps: int = 50) -> list[dic
 
     torch.cuda.synchronize()
     pool = torch.cuda.graph_pool_handle()
-    named = [*env.physics_sections(action), *env.reset_sections()]
+    named = _sections(env, action)
     graphs = [(name, capture_env_graph(env, fn, pool)) for name, fn in named]
     events = [(torch.cuda.Event(enable_timing=True), torch.cuda.Event(enable_timing=True)) for _ in graphs]
     totals = [0.0] * len(graphs)

@@ -54,7 +54,7 @@ class ManagerBasedRlEnv:
         self.curriculum_manager = CurriculumManager(self, cfg.get("curriculum") or {})
         self._step_graph = None
         self.compiled = use_compile(cfg.get("compile", "auto"), self.device)
-        self._fused = self._section_functions(self.compiled)
+        self._section_fns = self._section_functions(self.compiled)
         everyone = torch.ones(self.num_envs, dtype=torch.bool, device=self.device)
         self.event_manager.apply("startup", everyone)
         self._reset(everyone)
@@ -125,23 +125,23 @@ class ManagerBasedRlEnv:
 
         Device work only (capturable); ``umv bench env profile=true`` times each piece on its own.
         """
-        fused = self._fused
+        fns = self._section_fns
         return [
-            ("actions", lambda: fused["actions"](action)),
+            ("actions", lambda: fns["actions"](action)),
             ("physics", self.sim.step),
-            ("terminations", fused["terminations"]),
-            ("rewards", fused["rewards"]),
+            ("terminations", fns["terminations"]),
+            ("rewards", fns["rewards"]),
         ]
 
     def reset_sections(self) -> list[tuple[str, Callable[[], None]]]:
         """The reset phase as named pieces, in order: resets of finished episodes, interval events,
         commands, observations (capturable)."""
-        fused = self._fused
+        fns = self._section_fns
         return [
-            ("resets", fused["resets"]),
-            ("interval_events", fused["interval_events"]),
-            ("commands", fused["commands"]),
-            ("observations", fused["observations"]),
+            ("resets", fns["resets"]),
+            ("interval_events", fns["interval_events"]),
+            ("commands", fns["commands"]),
+            ("observations", fns["observations"]),
         ]
 
     def _physics_phase(self, action: torch.Tensor) -> None:

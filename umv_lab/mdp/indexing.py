@@ -14,8 +14,9 @@ import torch
 
 
 def cached_tensor(env: Any, key: tuple, build: Any, dtype: torch.dtype = torch.long) -> torch.Tensor:
-    """``torch.tensor(build())`` on ``env.device``, built on the first call with ``key`` and kept."""
-    cache = _cache(env)
+    """``torch.tensor(build())`` on ``env.device``, built on the first call with ``key`` and kept in
+    ``env.tensor_cache`` (a plain attribute, which torch.compile traces without a graph break)."""
+    cache = env.tensor_cache
     if key not in cache:
         cache[key] = torch.tensor(build(), dtype=dtype, device=env.device)
     return cache[key]
@@ -23,16 +24,7 @@ def cached_tensor(env: Any, key: tuple, build: Any, dtype: torch.dtype = torch.l
 
 def is_cached(env: Any, key: tuple) -> bool:
     """Whether ``cached_tensor`` already holds ``key`` (building one inside a CUDA-graph capture would fail)."""
-    return key in _cache(env)
-
-
-def _cache(env: Any) -> dict:
-    # a plain attribute (not ``env.__dict__``), which torch.compile traces without a graph break
-    cache = getattr(env, "tensor_cache", None)
-    if cache is None:
-        cache = {}
-        env.tensor_cache = cache
-    return cache
+    return key in env.tensor_cache
 
 
 def joint_columns(env: Any, joints: list | tuple) -> torch.Tensor:

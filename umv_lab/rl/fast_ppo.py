@@ -63,7 +63,7 @@ class FastPPO(PPO):
         actor = self.actor
         mlp_actor = hasattr(actor, "get_latent") and hasattr(actor, "mlp") and actor.distribution is not None
         return mlp_actor and not (
-            self.actor.is_recurrent
+            actor.is_recurrent
             or self.critic.is_recurrent
             or self.rnd
             or self.symmetry
