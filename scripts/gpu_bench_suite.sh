@@ -30,6 +30,6 @@ case "${1:-probe}" in
     timeout 500 bash scripts/gpu_bench.sh "[1024,4096,8192]" all table eager=false "${@:2}" 2>&1 | quiet | tail -8
     ;;
   tests)
-    timeout 500 python3 -m pytest -q -rxX tests/test_fast_ppo.py tests/test_cuda_graphs.py 2>&1 | tail -12
+    timeout 500 python3 -m pytest -q -rxX tests/test_fast_ppo.py tests/test_cuda_graphs.py tests/test_gpu_rollout.py 2>&1 | tail -12
     ;;
 esac
