@@ -6,7 +6,9 @@
 #                                        states, PPO with the graphed update
 #   scripts/gpu_bench_suite.sh eager     the profile with env.compile=false
 #   scripts/gpu_bench_suite.sh table     (a), (b), (c) at 1024, 4096 and 8192 worlds
-#   scripts/gpu_bench_suite.sh tests     the GPU-only tests (CUDA graphs, graphed PPO update)
+#   scripts/gpu_bench_suite.sh tests     the GPU-only tests (CUDA graphs, graphed PPO update, sync-free rollout)
+#   scripts/gpu_bench_suite.sh lease     probe, tests and table in one call (about 7 minutes); the table uses the
+#                                        graphed PPO update if the probe's run of it captured
 set -uo pipefail
 export PYTHONPATH=/tmp/site:$PWD PYTHONUNBUFFERED=1 GIT_PYTHON_REFRESH=quiet
 OUT=${OUT:-/tmp/out}; mkdir -p "$OUT"
@@ -28,6 +30,14 @@ case "${1:-probe}" in
     ;;
   table)
     timeout 500 bash scripts/gpu_bench.sh "[1024,4096,8192]" all table eager=false "${@:2}" 2>&1 | quiet | tail -8
+    ;;
+  lease)
+    bash "$0" probe
+    bash "$0" tests > "$OUT/tests.log" 2>&1; tail -6 "$OUT/tests.log"
+    graphed=false
+    if [ -f "$OUT/bench_graphed.json" ] && ! grep -q "PPO update failed" "$OUT/bench.log"; then graphed=true; fi
+    echo "table with agent.algorithm.cuda_graph_update=$graphed"
+    bash "$0" table "agent.algorithm.cuda_graph_update=$graphed"
     ;;
   tests)
     timeout 500 python3 -m pytest -q -rxX tests/test_fast_ppo.py tests/test_cuda_graphs.py tests/test_gpu_rollout.py 2>&1 | tail -12
