@@ -158,6 +158,7 @@ def test_graph_replay_driver_matches_the_eager_loop(monkeypatch):
     def capture(self, adaptive):
         alg = self.alg
         self._buffers = []
+        self._sources = self._storage_tensors()  # bound once, as a captured graph binds its addresses
 
         def step():
             alg.optimizer.zero_grad(set_to_none=False)  # a replay overwrites the graph-owned gradients
