@@ -111,7 +111,7 @@ agent:                          # Tables S11, S12 (SE2 twist tracking)
     obs_normalization: true
   algorithm:
     class_name: umv_lab.rl.fast_ppo:FastPPO   # rsl-rl PPO, sync-free update (same maths: tests/test_fast_ppo.py)
-    cuda_graph_update: false    # replay each mini-batch step as a CUDA graph (rl/graph_update.py); off until run on a GPU since its capture was fixed (docs/benchmarks.md)
+    cuda_graph_update: true     # on CUDA, replay each mini-batch step as a CUDA graph (rl/graph_update.py; docs/benchmarks.md)
     value_loss_coef: 1.0
     use_clipped_value_loss: true
     clip_param: 0.2

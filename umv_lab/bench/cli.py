@@ -188,10 +188,10 @@ def run_bench(args: list[str]) -> int:
             row.update(profiled)
         if mode in ("ppo", "all"):
             row["ppo"], row["ppo_update_s"] = bench_ppo(o["task"], device, n, o["iterations"], ov)
-        if "physics_graph" in row:
-            for k in ("env", "ppo"):
-                if k in row:
-                    row[f"{k}/physics"] = row[k] / row["physics_graph"]
+        for base, suffix in (("physics_graph", "physics"), ("physics_in_env", "physics_in_env")):
+            for k in ("env", "ppo") if base in row else ():
+                if k in row and f"{k}/{suffix}" not in row:
+                    row[f"{k}/{suffix}"] = row[k] / row[base]
         rows.append(row)
         print(json.dumps({k: (round(v, 3) if isinstance(v, float) else v) for k, v in row.items()}), flush=True)
     keys = [k for k in rows[0] if k not in ("num_envs", "ppo_update_s")]

@@ -8,11 +8,10 @@ uses the fused Adam kernel; the only host reads happen once, after the last mini
 its Gaussian sample as ``randn * std + mean`` (the same numbers as rsl-rl's ``torch.normal``, without
 its host-side check of ``std``: one synchronisation per policy step less); storage is rsl-rl's own.
 Select it with ``agent.algorithm.class_name: umv_lab.rl.fast_ppo:FastPPO``. With
-``cuda_graph_update: true`` (off by default: not yet run on a GPU since its capture was fixed, see
-docs/benchmarks.md) every mini-batch step after the first update replays as one CUDA graph
-(``umv_lab/rl/graph_update.py``). Recurrent models, RND, symmetry, mixed
-precision, multi-GPU runs and actors other than rsl-rl's MLP/CNN models fall back to rsl-rl's act and
-update.
+``cuda_graph_update: true`` (the task files' setting; the constructor's default is off) every mini-batch
+step after the first update replays on CUDA as one CUDA graph (``umv_lab/rl/graph_update.py``).
+Recurrent models, RND, symmetry, mixed precision, multi-GPU runs and actors other than rsl-rl's MLP/CNN
+models fall back to rsl-rl's act and update.
 """
 
 from __future__ import annotations
