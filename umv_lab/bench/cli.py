@@ -188,10 +188,12 @@ def run_bench(args: list[str]) -> int:
             row.update(profiled)
         if mode in ("ppo", "all"):
             row["ppo"], row["ppo_update_s"] = bench_ppo(o["task"], device, n, o["iterations"], ov)
-        for base, suffix in (("physics_graph", "physics"), ("physics_in_env", "physics_in_env")):
-            for k in ("env", "ppo") if base in row else ():
-                if k in row and f"{k}/{suffix}" not in row:
-                    row[f"{k}/{suffix}"] = row[k] / row[base]
+        # (b)/(a) and (c)/(a) against the at-rest physics and, when profiled, the physics inside the env (the
+        # profile's own env/physics_in_env, a share of the step's time, is kept)
+        for suffix, base in (("physics", row.get("physics_graph")), ("physics_in_env", row.get("physics_in_env"))):
+            for k in ("env", "ppo"):
+                if base and k in row:
+                    row.setdefault(f"{k}/{suffix}", row[k] / base)
         rows.append(row)
         print(json.dumps({k: (round(v, 3) if isinstance(v, float) else v) for k, v in row.items()}), flush=True)
     keys = [k for k in rows[0] if k not in ("num_envs", "ppo_update_s")]

@@ -49,7 +49,7 @@ class GraphedMiniBatch:
         out |= {f"distribution/{i}": p for i, p in enumerate(st.distribution_params)}
         return out
 
-    def refresh_sources(self) -> None:
+    def _refresh_sources(self) -> None:
         """Copy every storage tensor that rsl-rl has re-assigned since the capture into the captured one."""
         with torch.inference_mode():  # the storage's tensors are made in the rollout's inference mode
             for name, current in self._storage_tensors().items():
@@ -111,7 +111,7 @@ class GraphedMiniBatch:
         if self.graph is None:
             self._capture(adaptive)
         else:
-            self.refresh_sources()
+            self._refresh_sources()
         self.sums.zero_()
         for _ in range(alg.num_learning_epochs):
             for i in range(alg.num_mini_batches):
