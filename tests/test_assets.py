@@ -7,7 +7,7 @@ import math
 import numpy as np
 import pytest
 
-from umv_lab.robot import meshes, params
+from umv_lab.robot import meshes, params, transmission
 from umv_lab.robot.assets import asset_path
 from umv_lab.robot.params import UMV
 
@@ -180,12 +180,13 @@ def test_joint_limits_drives_and_axes(loaded):
             assert (lower[d], upper[d]) == pytest.approx((jp.lower, jp.upper), abs=1e-5)
         else:
             assert lower[d] < -1e6 and upper[d] > 1e6
-        if jp.motor is None:
+        if not jp.actuated:
             assert mode[d] == int(newton.JointTargetMode.NONE)
         else:
+            stall = transmission.stall_torque(params.drive_groups(version), params.actuated_joints(version), name)
             assert (ke[d], kd[d]) == pytest.approx((gains[name].stiffness, gains[name].damping), rel=1e-5)
-            assert effort[d] == pytest.approx(jp.motor.stall_torque, rel=1e-6)
-            assert vel_limit[d] == pytest.approx(jp.motor.velocity_limit, rel=1e-6)
+            assert effort[d] == pytest.approx(stall, rel=1e-6)
+            assert vel_limit[d] == pytest.approx(jp.velocity_limit, rel=1e-6)
         in_parent = Rotation.from_quat(x_p[j, 3:]).apply(axis[d])
         world_axis = Rotation.from_quat(bq[parent[j], 3:]).apply(in_parent)
         assert world_axis == pytest.approx(jp.axis, abs=1e-6)
@@ -228,28 +229,83 @@ def test_link_inertias_are_physical():
 
 @pytest.mark.parametrize("name", ["q_w", "q_h", "q_n", "q_s"])
 def test_torque_speed_curve(name):
-    motor = params.joint_params()[name].motor
-    w = np.linspace(0.0, 1.2 * motor.no_load_speed, 241)
-    tau = motor.torque_limit(w)
-    flat = w <= motor.corner_speed
-    assert tau[flat] == pytest.approx(motor.stall_torque)
-    falling = (w > motor.corner_speed) & (w < motor.no_load_speed)
-    assert np.all(np.diff(tau[falling]) < 0.0)
-    assert motor.torque_limit(motor.no_load_speed) == pytest.approx(0.0, abs=1e-9)
-    assert np.all(tau[w >= motor.no_load_speed] == 0.0)
-    assert motor.torque_limit(-0.5 * motor.no_load_speed) == motor.torque_limit(0.5 * motor.no_load_speed)
-    assert motor.no_load_speed > motor.velocity_limit
+    groups, joints = params.drive_groups(), params.ACTUATED_JOINTS
+    volts = UMV.battery.open_circuit_voltage
+    top = transmission.no_load_speed(groups, name, volts)
+    w = np.linspace(0.0, 1.2 * top, 241)
+    tau = transmission.torque_limit(groups, joints, name, w, volts)
+    stall = transmission.stall_torque(groups, joints, name)
+    assert tau[0] == pytest.approx(stall)
+    assert np.all(np.diff(tau) <= 1e-9), "the envelope never rises with speed"
+    assert tau[w >= top] == pytest.approx(0.0, abs=1e-9), "no motoring torque past the no-load speed"
+    sagged = transmission.torque_limit(groups, joints, name, 0.9 * top, 0.95 * volts)
+    assert sagged < transmission.torque_limit(groups, joints, name, 0.9 * top, volts), "a sagging bus shrinks it"
+    assert top > params.joint_params()[name].velocity_limit
 
 
-def test_motor_sizing():
+def test_drive_groups_and_sizing():
+    locked, yoll = params.drive_groups("locked"), params.drive_groups("yoll")
+    assert [(g.name, g.count) for g in locked] == [("A0+A1", 2), ("A2+A3", 2), ("A4", 1), ("A5", 1)]
+    assert [g.name for g in yoll] == ["A0", "A1", "A2+A3", "A4", "A5"]
+    assert {g.gear_ratio for g in locked if g.name.startswith("A0")} == {297.0 / 22.0}  # selected ratios [D]
+    assert {g.gear_ratio for g in locked if g.name.startswith("A2")} == {450.0 / 22.0}
+    stall = {j: transmission.stall_torque(locked, params.ACTUATED_JOINTS, j) for j in params.ACTUATED_JOINTS}
+    wheel = stall["q_w"] / UMV.wheel_radius / (UMV.total_mass * 9.81)
+    assert 0.7 < wheel < 1.1, "about 1 g of thrust at the rear tyre"
+    assert 77.0 < transmission.no_load_speed(locked, "q_w", UMV.battery.open_circuit_voltage) < 90.0
+    assert stall["q_s"] == pytest.approx(10.0)
+    # the neck lifts the head held out level with margin, and cannot with the fins at gear 1 [D design study]
+    head = UMV.link("head")
+    neck_pivot = np.asarray(params.joint_params()["q_n"].anchor)
+    lever = abs(head.com[0] - neck_pivot[0]) + 0.0
+    hold = (head.mass + UMV.link("neck").mass / 2) * 9.81 * max(lever, np.linalg.norm(head.com - neck_pivot))
+    assert stall["q_n"] > 2.0 * hold
+    direct = tuple(type(g)(g.name, g.motor, g.count, 1.0, g.linkage) if g.name == "A0+A1" else g for g in locked)
+    assert transmission.stall_torque(direct, params.ACTUATED_JOINTS, "q_n") < hold
+    assert not params.joint_params()["q_f"].actuated
+
+
+def test_yoll_is_the_fins_difference():
+    groups, joints = params.drive_groups("yoll"), params.actuated_joints("yoll")
+    matrix = transmission.linkage_matrix(groups, joints)
+    a0, a1 = matrix[0], matrix[1]
+    assert a0[joints.index("q_n")] == a1[joints.index("q_n")] > 0.0
+    assert a0[joints.index("q_y")] == -a1[joints.index("q_y")] != 0.0
+    # a pure Yoll torque loads the two fin motors in opposite directions and nothing else
+    currents = transmission.group_torque_map(groups, joints)[:, joints.index("q_y")]
+    assert currents[0] == pytest.approx(-currents[1]) and np.abs(currents[2:]).max() < 1e-12
+
+
+def test_battery_sags_as_on_the_hardware():
+    b = UMV.battery
+    assert b.bus_voltage(0.0) == pytest.approx(56.4, abs=0.05)  # at rest, electronics on [D]
+    assert b.bus_voltage(4370.0 - b.base_load) == pytest.approx(37.6, abs=2.5)  # push-off peak [D]
+    assert b.bus_voltage(b.max_power - b.base_load) == pytest.approx(b.open_circuit_voltage / 2, rel=1e-3)
+
+
+def test_crouched_statics_match_the_hardware():
+    """Statics of the 'Done when': 0.52 m CoM, 0.80 m crouched, inertia within 20 % of the hardware's [D]."""
+    links = UMV.links_for("locked")
+    com = UMV.com
+    inertia = np.zeros((3, 3))
+    for link in links:
+        d = link.com - com
+        inertia += link.inertia + link.mass * (float(d @ d) * np.eye(3) - np.outer(d, d))
+    assert com[2] == pytest.approx(0.52, abs=0.02) and UMV.head_top == pytest.approx(0.80, abs=0.02)
+    assert np.diag(inertia) == pytest.approx([0.81, 1.16, 0.62], rel=0.2)
+
+
+def test_neck_unfolds_the_head_upwards():
+    """q_n > 0 raises the head from the crouch; at the vertical neck the head joint is ~0.6 m higher."""
+    from scipy.spatial.transform import Rotation
+
     joints = params.joint_params()
-    wheel = joints["q_w"].motor
-    assert 77.0 < wheel.no_load_speed < 90.0
-    assert 0.7 < wheel.stall_torque / UMV.wheel_radius / (UMV.total_mass * 9.81) < 1.1  # ~1 g at the tyre
-    for name in ("q_h", "q_n", "q_y"):
-        assert 100.0 <= params.joint_params("yoll")[name].motor.stall_torque <= 150.0
-    assert joints["q_s"].motor.stall_torque == pytest.approx(10.0)
-    assert joints["q_f"].motor is None
+    pivot, tip = np.asarray(joints["q_n"].anchor), np.asarray(joints["q_h"].anchor)
+    heights = []
+    for q in np.linspace(0.0, joints["q_n"].upper, 12):
+        heights.append((Rotation.from_rotvec(np.asarray(joints["q_n"].axis) * q).apply(tip - pivot) + pivot)[2])
+    assert np.argmax(heights) > 8 and max(heights) - heights[0] > 0.6
+    assert np.all(np.diff(heights[:9]) > 0.0), "raising the neck from the fold lifts the head"
 
 
 def test_action_table_s2():

@@ -23,19 +23,10 @@ import newton_usd_schemas  # noqa: F401  (registers the Newton USD schemas)
 import numpy as np
 from pxr import Gf, Sdf, Usd, UsdGeom, UsdPhysics, UsdShade, Vt
 
-from umv_lab.robot import meshes
+from umv_lab.robot import meshes, transmission
 from umv_lab.robot.assets import ASSET_DIR, file_name
-from umv_lab.robot.params import (
-    HEADS,
-    NOMINAL_FORMULATION,
-    PD_GAINS,
-    UMV,
-    VERSIONS,
-    ContactParams,
-    JointParams,
-    LinkParams,
-    RobotParams,
-)
+from umv_lab.robot.params import HEADS, NOMINAL_FORMULATION, PD_GAINS, UMV, VERSIONS, actuated_joints
+from umv_lab.robot.types import ContactParams, JointParams, LinkParams, RobotParams
 
 DEFAULT_OUT_DIR = ASSET_DIR
 ROOT = "/umv"
@@ -148,8 +139,17 @@ def _local(p, link: LinkParams) -> tuple[float, float, float]:
     return tuple(float(a - b) for a, b in zip(p, link.origin, strict=True))
 
 
-def _joint(stage: Usd.Stage, joint: JointParams, links: dict[str, LinkParams]) -> None:
-    """Revolute joint whose frame has its X/Y/Z axis along ``joint.axis`` (a pitch about y or none)."""
+def _joint(
+    stage: Usd.Stage,
+    joint: JointParams,
+    links: dict[str, LinkParams],
+    stall_torques: dict[str, float],
+    stop_solref: tuple[float, float],
+) -> None:
+    """Revolute joint whose frame has its X/Y/Z axis along ``joint.axis`` (a pitch about y or none).
+
+    An actuated joint gets an angular drive with the nominal PD gains and its single-joint stall torque.
+    """
     rev = UsdPhysics.RevoluteJoint.Define(stage, f"{ROOT}/joints/{joint.name}")
     ax, _, az = joint.axis
     if abs(joint.axis[1]) > 0.999999:
@@ -166,21 +166,22 @@ def _joint(stage: Usd.Stage, joint: JointParams, links: dict[str, LinkParams]) -
     rev.CreateLocalPos1Attr(_vec(_local(joint.anchor, child)))
     rev.CreateLocalRot1Attr(_quat(rot))
     rev.CreateAxisAttr(token)
+    prim = rev.GetPrim()
     if joint.limited:
         rev.CreateLowerLimitAttr(_r(math.degrees(joint.lower)))
         rev.CreateUpperLimitAttr(_r(math.degrees(joint.upper)))
-    prim = rev.GetPrim()
+        _custom(prim, "mjc:solreflimit", Sdf.ValueTypeNames.DoubleArray, Vt.DoubleArray(list(stop_solref)))
     prim.ApplyAPI("NewtonJointAPI")
     prim.GetAttribute("newton:armature").Set(_r(joint.armature))
     prim.GetAttribute("newton:friction").Set(_r(joint.friction))
-    if joint.motor is not None:
-        prim.GetAttribute("newton:velocityLimit").Set(_r(math.degrees(joint.motor.velocity_limit)))
+    if joint.actuated:
+        prim.GetAttribute("newton:velocityLimit").Set(_r(math.degrees(joint.velocity_limit)))
         gains = PD_GAINS[NOMINAL_FORMULATION][joint.name]
         drive = UsdPhysics.DriveAPI.Apply(prim, "angular")
         drive.CreateTypeAttr(UsdPhysics.Tokens.force)
         drive.CreateStiffnessAttr(_r(math.radians(gains.stiffness)))  # USD: per degree
         drive.CreateDampingAttr(_r(math.radians(gains.damping)))
-        drive.CreateMaxForceAttr(_r(joint.motor.stall_torque))
+        drive.CreateMaxForceAttr(_r(stall_torques[joint.name]))
         drive.CreateTargetPositionAttr(0.0)
         drive.CreateTargetVelocityAttr(0.0)
 
@@ -243,13 +244,16 @@ def build_stage(version: str, head: str, robot: RobotParams = UMV) -> Usd.Stage:
     _visuals(stage, links)
 
     UsdGeom.Scope.Define(stage, f"{ROOT}/joints")
+    actuated = actuated_joints(version)
+    groups = robot.groups_for(version)
+    stall = {j: transmission.stall_torque(groups, actuated, j) for j in actuated}
     for joint in robot.joints_for(version):
-        _joint(stage, joint, links)
+        _joint(stage, joint, links, stall, robot.joint_stop_solref)
     return stage
 
 
 def _visuals(stage: Usd.Stage, links: dict[str, LinkParams]) -> None:
-    """Visual-only geometry of the links without colliders (neck, fork, Yoll bracket)."""
+    """Visual-only geometry of the parts without colliders (neck, fork, mast, Yoll bracket)."""
     for link_name, part_name, axis in (("neck", "tube", "X"), ("fork", "legs", "Z"), ("fork", "steerer", "Z")):
         link = links[link_name]
         part = next(p for p in link.parts if p.name == part_name)
@@ -258,10 +262,11 @@ def _visuals(stage: Usd.Stage, links: dict[str, LinkParams]) -> None:
         _visual_cylinder(
             stage, f"{ROOT}/{link_name}/visual_{part_name}", _local(part.center, link), radius, height, axis, part.pitch
         )
-    if "yoll" in links:
-        link = links["yoll"]
-        part = link.parts[0]
-        _cube(stage, f"{ROOT}/yoll/visual_{part.name}", _local(part.center, link), part.size)
+    boxes = [("bike", "mast"), ("yoll" if "yoll" in links else "bike", "bracket")]
+    for link_name, part_name in boxes:
+        link = links[link_name]
+        part = next(p for p in link.parts if p.name == part_name)
+        _cube(stage, f"{ROOT}/{link_name}/visual_{part.name}", _local(part.center, link), part.size)
 
 
 def usda_text(version: str, head: str) -> str:
