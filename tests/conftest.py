@@ -41,3 +41,4 @@ def restore_nominal(rnd, mask) -> None:
     rnd.set_pd_gain_scale(mask, torch.ones(n, n_a), torch.ones(n, n_a))
     rnd.set_joint_friction(mask, torch.zeros(n, len(rnd.sim.robot.joint_names)))
     rnd.set_action_delay(mask, torch.zeros(n, dtype=torch.long))
+    rnd.set_gear_ratios(mask, rnd.sim.actuator.gear_nominal.repeat(n, 1))

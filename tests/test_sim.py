@@ -169,6 +169,9 @@ RANDOMIZATIONS = {
     "pd_gains": lambda r, m: r.set_pd_gain_scale(m, *(torch.tensor([1.0, 1.15, 1.0]).unsqueeze(1).expand(3, 4),) * 2),
     "joint_friction": lambda r, m: r.set_joint_friction(m, torch.tensor([0.0, 0.04, 0.0]).unsqueeze(1).expand(3, 5)),
     "action_delay": lambda r, m: r.set_action_delay(m, torch.tensor([0, 1, 0])),
+    "gear_ratios": lambda r, m: r.set_gear_ratios(
+        m, r.sim.actuator.gear_nominal * torch.tensor([1.0, 0.8, 1.0]).unsqueeze(1)
+    ),  # design studies: the envelope and the reflected rotor inertia
 }
 
 
@@ -186,23 +189,49 @@ def test_each_randomisation_changes_only_its_world(fresh_sim, name):
 
 
 def test_torque_limit_falls_with_speed_along_the_curve(fresh_sim):
+    from umv_lab.robot import transmission
+
     sim = fresh_sim
-    motor = params.REAR_WHEEL_MOTOR
+    groups = params.drive_groups()
+    wheel = next(g for g in groups if g.ratio("q_w"))
     _place(sim, height=3.0)
     col = ACT.index("q_w")
     sim.set_joint_targets(*_targets(3, q_w=200.0))  # far beyond reach: always torque-limited
-    speeds, limits = [], []
+    speeds, limits, volts = [], [], []
     for _ in range(25):
         sim.step()
         speeds.append(float(sim.robot.joint_vel[0, sim.robot.joint_index("q_w")]))
         limits.append(float(sim.actuator.tau_limit[0, col]))
+        volts.append(float(sim.actuator.bus_voltage[0]))
         assert float(sim.actuator.tau[0, col]) <= limits[-1] + 1e-4
-    assert speeds[-1] > motor.corner_speed + 2.0, "the wheel should spin past the corner speed"
-    # the envelope is read at the last substep's speed, the joint speed at the end of the step
-    for w, lim in zip(speeds[5:], limits[5:]):
-        assert lim == pytest.approx(motor.torque_limit(w), abs=0.05 * motor.stall_torque)
-    assert limits[-1] < 0.5 * motor.stall_torque
+    stall = transmission.stall_torque(groups, ACT, "q_w")
+    corner = (max(volts) - wheel.motor.resistance * wheel.motor.current_limit) / wheel.torque_per_amp
+    assert speeds[-1] > corner + 2.0, "the wheel should spin past the corner speed"
+    assert min(volts) < UMV.battery.open_circuit_voltage - 0.5, "drawing current sags the bus"
+    # the envelope is read at the last substep's speed and bus voltage, the joint speed at the end of the step
+    for w, lim, v in zip(speeds[5:], limits[5:], volts[5:]):
+        assert lim == pytest.approx(transmission.torque_limit(groups, ACT, "q_w", w, v), abs=0.05 * stall)
+    assert limits[-1] < 0.5 * stall
     assert all(b <= a + 1e-3 for a, b in itertools.pairwise(limits[5:])), "limit must fall as speed rises"
+
+
+def test_electrical_power_balances_mechanical_power_and_losses(fresh_sim):
+    """Battery power = base load + sum over motors of (torque x speed + copper loss); the bus sags with it."""
+    sim = fresh_sim
+    act = sim.actuator
+    _place(sim, height=3.0)
+    sim.set_joint_targets(*_targets(3, q_w=60.0, q_n=1.5, q_h=-1.0))
+    for _ in range(5):
+        sim.step()
+    i, w = act.current, act.motor_speed
+    copper = (act.count * act.resistance * i.square()).sum(1)
+    shaft = (act.count * act.torque_constant * i * w).sum(1)
+    assert act.electrical_power == pytest.approx((UMV.battery.base_load + shaft + copper).tolist(), rel=1e-3)
+    assert shaft == pytest.approx(act.mechanical_power.tolist(), rel=0.02, abs=5.0)  # same work, joint side
+    v = act.bus_voltage
+    expected = UMV.battery.open_circuit_voltage - UMV.battery.source_resistance * act.electrical_power / v
+    assert v == pytest.approx(expected.tolist(), abs=0.02)
+    assert (act.peak_power >= act.electrical_power - 1e-3).all() and (act.min_voltage <= v + 1e-4).all()
 
 
 def test_obstacles_of_different_heights_support_the_robot_at_their_height():

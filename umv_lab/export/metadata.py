@@ -99,9 +99,8 @@ def build_metadata(cfg: dict[str, Any], env: Any, actor: Any, checkpoint: str) -
     scales, offsets = action_scaling(env)
     act = env.sim.actuator
     gains = {j: {"kp": float(act.kp_nominal[i]), "kd": float(act.kd_nominal[i])} for i, j in enumerate(act.joint_names)}
-    stall = act.torque_per_amp * act.current_limit
     limits = {
-        j: {"velocity_limit": _f32(act.velocity_limit[i]), "stall_torque": _f32(stall[i])}
+        j: {"velocity_limit": _f32(act.velocity_limit[i]), "stall_torque": _f32(act.stall_torque[i])}
         for i, j in enumerate(act.joint_names)
     }
     norm = actor.obs_normalizer

@@ -29,7 +29,7 @@ def joint_pos_limit(env: Any, joint: str, margin: float = 0.0) -> torch.Tensor:
 def joint_vel_limit(env: Any, joint: str, limit: float | None = None) -> torch.Tensor:
     """``|qd| > limit``; the limit defaults to the joint's motor velocity limit (77 rad/s for q_w)."""
     if limit is None:
-        limit = robot_params.joint_params(env.sim.cfg.robot_version)[joint].motor.velocity_limit
+        limit = robot_params.joint_params(env.sim.cfg.robot_version)[joint].velocity_limit
     return env.robot.joint_vel[:, env.robot.joint_index(joint)].abs() > limit
 
 

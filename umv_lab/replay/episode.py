@@ -230,6 +230,8 @@ class EpisodeRecorder:
             "setpoints": env.action_manager.processed,
             "torque": act.tau,
             "power": act.tau * qd,
+            "electrical_power": act.peak_power,
+            "bus_voltage": act.min_voltage,
             "contact_force": sim.contacts.peak,
             "reward": reward,
             "reward_terms": env.reward_manager.step_table,

@@ -10,7 +10,8 @@ Layout of the recording (``<E>`` is the recorded env's index in the batch):
 - ``/env_<E>/obstacles`` obstacle boxes (logged again when a reset moves them), ``/env_<E>/trail`` the path;
 - ``/env_<E>/plots/...`` Scalars with SeriesLines names: ``commands/<command>/<component>/{command,measured}``,
   ``rewards/<term>`` and ``rewards/total``, ``joints/<joint>/{position|velocity,setpoint}``,
-  ``torques/<joint>``, ``power/<joint>`` and ``power/total``, ``contacts/<body>``, ``episode/done``.
+  ``torques/<joint>``, ``power/<joint>``, ``power/total`` (mechanical), ``power/electrical``,
+  ``power/bus_voltage``, ``contacts/<body>``, ``episode/done``.
 """
 
 from __future__ import annotations
@@ -156,7 +157,10 @@ def _log_plots(rec: Any, plots: str, ep: Episode, slot: int, times: Any) -> None
         _series(rec, f"{plots}/joints/{joint}/setpoint", f"{joint} setpoint", ep["setpoints"][:, slot, j], times)
         _series(rec, f"{plots}/torques/{joint}", f"{joint} torque [Nm]", ep["torque"][:, slot, j], times)
         _series(rec, f"{plots}/power/{joint}", f"{joint} power [W]", ep["power"][:, slot, j], times)
-    _series(rec, f"{plots}/power/total", "total power [W]", ep["power"][:, slot].sum(axis=1), times)
+    _series(rec, f"{plots}/power/total", "total mechanical power [W]", ep["power"][:, slot].sum(axis=1), times)
+    if "electrical_power" in ep.arrays:  # recordings made before the battery model lack these
+        _series(rec, f"{plots}/power/electrical", "electrical power, peak [W]", ep["electrical_power"][:, slot], times)
+        _series(rec, f"{plots}/power/bus_voltage", "bus voltage, lowest [V]", ep["bus_voltage"][:, slot], times)
     for c, body in enumerate(meta["contact_bodies"]):
         _series(rec, f"{plots}/contacts/{body}", f"{body} contact force [N]", ep["contact_force"][:, slot, c], times)
     _series(rec, f"{plots}/episode/done", "episode end", ep["done"][:, slot].astype(np.float64), times)

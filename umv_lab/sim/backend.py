@@ -22,8 +22,11 @@ class DeviceError(ConfigError):
 def configure_warp() -> None:
     """Initialise Warp quietly with a persistent kernel cache.
 
-    The cache lives in ``$WARP_CACHE_PATH`` if set, else Warp's default (``~/.cache/warp``): the
-    solver's kernels compile once (about a minute on two cores) and load in seconds afterwards.
+    The cache lives in ``$WARP_CACHE_PATH/<warp version>`` if set (Warp reads the variable itself), else
+    Warp's default (``~/.cache/warp``): the solver's kernels compile once (about a minute on two cores)
+    and load in seconds afterwards. Setting ``wp.config.kernel_cache_dir`` here instead would, in a
+    process where something had already initialised Warp, send later kernels to the unversioned base
+    directory, where every later process warns about "artifacts from a previous Warp version".
     """
     global _configured
     if _configured:
@@ -32,9 +35,6 @@ def configure_warp() -> None:
 
     wp.config.log_level = 30  # warnings and errors only; "module loaded" lines are noise
     wp.config.enable_backward = False  # no differentiable simulation here: halves compile time
-    cache = os.environ.get("WARP_CACHE_PATH")
-    if cache:
-        wp.config.kernel_cache_dir = cache
     with _drop_native_stderr("Could not find or load the NVIDIA CUDA driver"):
         wp.init()
     _configured = True

@@ -25,7 +25,7 @@ def _where(mask: torch.Tensor, new: torch.Tensor, old: torch.Tensor) -> torch.Te
 
 
 class PhysicsRandomizer:
-    """Setters for friction, link masses, CoM offsets, motor strength, PD gains, joint friction, delay."""
+    """Setters for friction, link masses, CoM offsets, motor strength, PD gains, joint friction, delay, gear ratios."""
 
     def __init__(self, sim: Simulation) -> None:
         self.sim = sim
@@ -40,6 +40,7 @@ class PhysicsRandomizer:
         self._inv_inertia = wp.to_torch(m.body_inv_inertia).view(n, lay.bodies_per_world, 3, 3)
         self._com = wp.to_torch(m.body_com).view(n, lay.bodies_per_world, 3)
         self._friction = wp.to_torch(m.joint_friction).view(n, lay.dofs_per_world)
+        self._armature = wp.to_torch(m.joint_armature).view(n, lay.dofs_per_world)
         self.nominal_mass = self._mass.clone()
         self.nominal_inertia = self._inertia.clone()
         self.nominal_com = self._com.clone()
@@ -86,6 +87,16 @@ class PhysicsRandomizer:
         rows[:, self.dof_idx] = friction
         self._friction.copy_(_where(env_mask, rows, self._friction))
         self.sim.notify(newton.ModelFlags.JOINT_DOF_FORCE_PROPERTIES)
+
+    def set_gear_ratios(self, env_mask: torch.Tensor, gear: torch.Tensor) -> None:
+        """Gear ratios ``(N, G)`` of the drive groups (design studies): motor envelope and reflected rotor inertia."""
+        act = self.sim.actuator
+        act.gear_ratio.copy_(_where(env_mask, gear, act.gear_ratio))
+        dofs = torch.tensor([self.sim.layout.dof_index[j] for j in act.joint_names], device=gear.device)
+        rows = self._armature.clone()
+        rows[:, dofs] = act.reflected_inertia(act.gear_ratio)
+        self._armature.copy_(_where(env_mask, rows, self._armature))
+        self.sim.notify(newton.ModelFlags.JOINT_DOF_INERTIAL_PROPERTIES)
 
     def set_action_delay(self, env_mask: torch.Tensor, steps: torch.Tensor) -> None:
         """Delay (in policy steps, 0 or 1) between a policy action and the setpoint it produces."""

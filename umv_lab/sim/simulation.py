@@ -19,6 +19,7 @@ from umv_lab.sim.obstacles import Obstacles
 from umv_lab.sim.randomization import PhysicsRandomizer
 from umv_lab.sim.robot_data import RobotData
 from umv_lab.sim.scene import build_scene
+from umv_lab.sim.whole_body import WholeBody
 
 
 class Simulation:
@@ -26,7 +27,7 @@ class Simulation:
 
     One :meth:`step` runs ``cfg.decimation`` physics substeps (200 Hz) for all worlds. Everything the
     step reads or writes is a device tensor: set ``actuator.pos_target``/``vel_target`` (or use
-    :meth:`set_joint_targets`), call :meth:`step`, read ``robot`` and ``contacts``.
+    :meth:`set_joint_targets`), call :meth:`step`, read ``robot``, ``contacts`` and ``whole_body``.
     """
 
     def __init__(self, cfg: SimCfg, log: bool = True) -> None:
@@ -80,12 +81,15 @@ class Simulation:
                 dof_index=self.layout.dof_index,
                 coords_per_world=self.layout.coords_per_world,
                 dofs_per_world=self.layout.dofs_per_world,
-                motors={j: joints[j].motor for j in names},
+                groups=robot_params.drive_groups(cfg.robot_version),
+                battery=robot_params.UMV.battery,
                 gains=robot_params.pd_gains(cfg.formulation, names),
+                velocity_limits={j: joints[j].velocity_limit for j in names},
                 num_envs=cfg.num_envs,
                 device=self.device,
             )
             self.robot = RobotData(self.state_0, self.layout, cfg.num_envs, self.device)
+            self.whole_body = WholeBody(self.model, cfg.num_envs, self.layout.bodies_per_world)
             self.obstacles = Obstacles(self.model, self.notify, self.layout, cfg.num_envs, self.device)
             self._default_joint_q = wp.to_torch(self.model.joint_q).view(cfg.num_envs, -1).clone()
             # solver.reset takes a mask over worlds plus the global world; eval_fk one per articulation
@@ -113,6 +117,7 @@ class Simulation:
     # ----------------------------------------------------------------------------------------- step
     def _substeps(self) -> None:
         self.contacts.begin_step()
+        self.actuator.begin_step()
         state_in, state_out = self.state_0, self.state_1
         for _ in range(self.cfg.decimation):
             self.actuator.launch(state_in, self.control)

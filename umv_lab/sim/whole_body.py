@@ -1,0 +1,51 @@
+"""Whole-robot quantities of every world: centre of mass, its velocity, and the inertia about it."""
+
+from __future__ import annotations
+
+import newton
+import torch
+import warp as wp
+
+from umv_lab.utils.math import quat_rotate
+
+
+def _rotation_matrix(q: torch.Tensor) -> torch.Tensor:
+    """Rotation matrices ``(..., 3, 3)`` of unit quaternions ``(..., 4)`` (xyzw)."""
+    eye = torch.eye(3, device=q.device, dtype=q.dtype).expand(*q.shape[:-1], 3, 3)
+    return quat_rotate(q.unsqueeze(-2), eye.transpose(-1, -2)).transpose(-1, -2)
+
+
+class WholeBody:
+    """Reads the model's per-world masses, CoMs and inertias (randomised values included) as views.
+
+    Shapes: ``body_q (N, B, 7)`` and ``body_qd (N, B, 6)`` as in ``RobotData``; results per world.
+    """
+
+    def __init__(self, model: newton.Model, num_envs: int, bodies_per_world: int) -> None:
+        n, b = num_envs, bodies_per_world
+        self.mass = wp.to_torch(model.body_mass).view(n, b)
+        self.com_local = wp.to_torch(model.body_com).view(n, b, 3)
+        self.inertia_local = wp.to_torch(model.body_inertia).view(n, b, 3, 3)
+
+    def body_com(self, body_q: torch.Tensor) -> torch.Tensor:
+        """World position of each body's CoM ``(N, B, 3)``."""
+        return body_q[..., :3] + quat_rotate(body_q[..., 3:7], self.com_local)
+
+    def com(self, body_q: torch.Tensor) -> torch.Tensor:
+        """Whole-robot CoM ``(N, 3)`` [m]."""
+        m = self.mass.unsqueeze(-1)
+        return (m * self.body_com(body_q)).sum(1) / m.sum(1)
+
+    def com_velocity(self, body_qd: torch.Tensor) -> torch.Tensor:
+        """Whole-robot CoM velocity ``(N, 3)`` [m/s] (Newton's body_qd holds each body's CoM velocity)."""
+        m = self.mass.unsqueeze(-1)
+        return (m * body_qd[..., :3]).sum(1) / m.sum(1)
+
+    def inertia(self, body_q: torch.Tensor) -> torch.Tensor:
+        """Whole-robot inertia about its CoM ``(N, 3, 3)`` in world axes [kg m^2]."""
+        rot = _rotation_matrix(body_q[..., 3:7])
+        own = rot @ self.inertia_local @ rot.transpose(-1, -2)
+        d = self.body_com(body_q) - self.com(body_q).unsqueeze(1)
+        eye = torch.eye(3, device=d.device, dtype=d.dtype)
+        shift = (d * d).sum(-1)[..., None, None] * eye - d.unsqueeze(-1) * d.unsqueeze(-2)
+        return (own + self.mass[..., None, None] * shift).sum(1)
