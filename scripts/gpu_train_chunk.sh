@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # One resumable training chunk on the device machine (stops itself before the 10-minute call limit).
 # Usage: scripts/gpu_train_chunk.sh <seconds> <task> <resume_dir|-|last> [overrides...]
-#   resume_dir "-" starts a new run, "last" resumes the newest run of <task> under /tmp/runs.
+#   resume_dir "-" starts a new run, "last" resumes the newest run of <task> under /tmp/runs, a path
+#   (e.g. checkpoints/drive_gpu, carried with the working tree) resumes the run kept there.
 # The run lives in /tmp/runs/<task>/<time>; its config, latest checkpoint, events and log go to $OUT/<task>/.
 # Two chunks of different tasks can run side by side on one GPU (each is bound by kernel launches).
 set -uo pipefail
@@ -16,7 +17,7 @@ else
 fi
 timeout -s INT "$secs" python3 -m umv_lab.cli.main train "${args[@]}" > "$out/train.log" 2>&1
 echo "train exit code $?" | tee -a "$out/train.log"
-run=$(ls -td /tmp/runs/"$task"/*/ | head -1)
+if [ -n "$resume" ] && [ "$resume" != "-" ]; then run=${resume%/}/; else run=$(ls -td /tmp/runs/"$task"/*/ | head -1); fi
 echo "run dir: $run" | tee -a "$out/train.log"
 cp "$run/config.yaml" "$out/"
 last=$(ls "$run"/model_*.pt | sort -V | tail -1); cp "$last" "$out/"
