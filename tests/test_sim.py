@@ -266,3 +266,28 @@ def test_mass_scale_reaches_mujoco_per_world(fresh_sim):
     assert per_world == pytest.approx([23.5, 23.5 * 1.1, 23.5], abs=1e-3)
     sim.randomizer.set_mass_scale(torch.ones(3, dtype=torch.bool), torch.ones(3, 1))
     assert sim.solver.mjw_model.body_mass.numpy().reshape(3, -1).sum(1) == pytest.approx([23.5] * 3, abs=1e-3)
+
+
+def test_yoll_joint_is_the_fin_motors_difference():
+    """In the Yoll robot a q_y command drives A0 and A1 against each other, a q_n command with each other."""
+    from umv_lab.sim.config import SimCfg
+    from umv_lab.sim.simulation import Simulation
+
+    sim = Simulation(SimCfg(num_envs=2, device="cpu", robot_version="yoll", formulation="twist"), log=False)
+    act, r = sim.actuator, sim.robot
+    assert act.group_names == ("A0", "A1", "A2+A3", "A4", "A5")
+    pos = torch.zeros(2, 3)
+    pos[:, 2] = 3.0  # airborne
+    sim.reset_envs(torch.ones(2, dtype=torch.bool), pos, torch.tensor([0.0, 0.0, 0.0, 1.0]).expand(2, 4))
+    targets = torch.zeros(2, 5)
+    targets[0, act.joint_names.index("q_y")] = 0.3
+    targets[1, act.joint_names.index("q_n")] = 0.5
+    sim.set_joint_targets(targets, torch.zeros(2, 5))
+    sim.step()
+    a0, a1 = act.current[:, 0], act.current[:, 1]
+    assert a0[0] * a1[0] < 0 and float(a0[0]) == pytest.approx(-float(a1[0]), rel=1e-3)
+    assert a0[1] * a1[1] > 0 and float(a0[1]) == pytest.approx(float(a1[1]), rel=1e-3)
+    for _ in range(24):
+        sim.step()
+    assert float(r.joint_pos[0, r.joint_index("q_y")]) == pytest.approx(0.3, abs=0.05)
+    assert float(r.joint_pos[1, r.joint_index("q_n")]) == pytest.approx(0.5, abs=0.05)

@@ -1,4 +1,4 @@
-"""``umv <command> [key=value ...]``: list, train, eval, play, export, replay, bench, assets."""
+"""``umv <command> [key=value ...]``: list, train, eval, play, export, replay, bench, robot, assets."""
 
 from __future__ import annotations
 
@@ -16,6 +16,7 @@ commands:
   export  <run dir or model.pt>      write export/<task>.onnx with metadata and check parity
   replay  <episode.npz> [out=<file.rrd>]                        build a rerun recording
   bench   physics|env|ppo [sim.device=cpu num_envs=64,256]     throughput benchmarks
+  robot   check|study|bandwidth [sim.device=cpu ...]           what the robot model can do (statics, jumps)
   assets  [out_dir]                  regenerate the robot USD files
 
 overrides: a.b=value sets a key, +a.b=value adds one, ~a.b removes one
@@ -79,6 +80,7 @@ COMMANDS: dict[str, Callable[[list[str]], int]] = {
     "export": _lazy("umv_lab.export.cli", "run_export"),
     "replay": _lazy("umv_lab.replay.cli", "run_replay"),
     "bench": _cmd_bench,
+    "robot": _lazy("umv_lab.capability.cli", "run_robot"),
     "assets": _cmd_assets,
 }
 

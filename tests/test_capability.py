@@ -1,0 +1,107 @@
+"""What the robot model can do: whole-body statics, the batched search, and jumps on the simulator (CPU)."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+import torch
+
+from umv_lab.capability.cem import cross_entropy_search
+from umv_lab.robot import params
+from umv_lab.robot.params import UMV
+
+
+def test_cross_entropy_search_finds_each_designs_optimum():
+    targets = torch.tensor([[0.5, -0.3, 0.1], [-0.7, 0.2, 0.9]])
+
+    def evaluate(p: torch.Tensor) -> torch.Tensor:  # one quadratic bowl per design
+        return -((p.view(2, -1, 3) - targets.unsqueeze(1)) ** 2).sum(-1).reshape(-1)
+
+    result = cross_entropy_search(evaluate, designs=2, dim=3, population=64, iterations=30, elites=8, seed=1)
+    assert result.best_params == pytest.approx(targets, abs=0.05)
+    assert (result.history[1:] >= result.history[:-1] - 1e-7).all(), "the kept best never gets worse"
+
+
+def test_whole_body_statics_match_the_parameters(sim3):
+    """The simulator's CoM and crouched inertia are the parameter file's (the USD round trip loses nothing)."""
+    from umv_lab.capability.statics import _robot_top
+
+    sim3.reset_all_to_default()
+    wb, r = sim3.whole_body, sim3.robot
+    com = wb.com(r.body_q)[0].numpy() - np.array([0.0, 0.0, UMV.spawn_height - UMV.wheel_radius])
+    assert com == pytest.approx(UMV.com, abs=2e-3)
+    links = UMV.links_for("locked")
+    expected = sum(
+        link.inertia
+        + link.mass
+        * (
+            float((link.com - UMV.com) @ (link.com - UMV.com)) * np.eye(3)
+            - np.outer(link.com - UMV.com, link.com - UMV.com)
+        )
+        for link in links
+    )
+    assert wb.inertia(r.body_q)[0].numpy() == pytest.approx(expected, abs=2e-3)
+    assert _robot_top(sim3) == pytest.approx(UMV.head_top, abs=1e-3)
+    assert float(wb.mass[0].sum()) == pytest.approx(23.5, abs=1e-3)
+
+
+@pytest.fixture(scope="module")
+def rig():
+    from umv_lab.capability.jumps import JumpRig
+
+    return JumpRig(2, "cpu", log=False)
+
+
+def _full_push() -> torch.Tensor:
+    """Push at once to past the upper stop for 0.5 s with the head level, then fold (profile units)."""
+    from umv_lab.capability.jumps import PHASES
+
+    chosen = {"start": -1.0, "speed": -1.0, "push_neck": 1.0, "push_seconds": 1.0, "tuck_neck": -1.0}
+    return torch.tensor([chosen.get(name, 0.0) for name, _, _ in PHASES]).expand(2, -1).contiguous()
+
+
+def test_a_full_push_leaves_the_ground_and_the_weak_fins_cannot(rig):
+    """The model jumps (well over 20 cm of clearance, within the battery's power); with the fin motors at
+    gear 1 (the design study's alpha = 1) the same push does not lift the robot (<= 5 cm)."""
+    from umv_lab.capability.jumps import STANDING, summary
+
+    sim = rig.sim
+    everyone = torch.ones(2, dtype=torch.bool)
+    sim.randomizer.set_gear_ratios(everyone, sim.actuator.gear_nominal.repeat(2, 1))
+    profile = _full_push()
+    strong = summary(rig.rollout(profile, STANDING), STANDING)
+    assert strong["clearance_max"] > 0.2 and strong["com_apex"] > 1.2
+    assert strong["liftoff_vz"] > 2.0
+    assert 1.0 < strong["peak_electrical_kw"] <= UMV.battery.max_power / 1e3 + 1e-3
+    assert strong["min_bus_voltage"] < UMV.battery.open_circuit_voltage - 5.0, "the push sags the bus"
+    gear = sim.actuator.gear_nominal.repeat(2, 1)
+    gear[:, sim.actuator.group_names.index("A0+A1")] = 1.0
+    sim.randomizer.set_gear_ratios(everyone, gear)
+    weak = summary(rig.rollout(profile, STANDING), STANDING)
+    sim.randomizer.set_gear_ratios(everyone, sim.actuator.gear_nominal.repeat(2, 1))
+    assert weak["clearance_max"] < 0.05 and weak["com_apex"] < 0.75
+
+
+def test_robot_command_rejects_bad_input(capsys):
+    from umv_lab.cli.main import main
+
+    assert main(["robot", "chek"]) == 2
+    assert "did you mean 'check'" in capsys.readouterr().err
+    assert main(["robot", "check", "popluation=8"]) == 2
+    err = capsys.readouterr().err
+    assert "unknown option 'popluation'" in err and "population" in err
+    assert main(["robot", "check", "scenarios=flip"]) == 2
+    assert "valid: standing, table, clearance" in capsys.readouterr().err
+    assert main(["robot", "bandwidth", "gains=140"]) == 2
+    assert "kp:kd pairs" in capsys.readouterr().err
+
+
+def test_published_design_study_data_loads():
+    from umv_lab.capability.design_study import designs, published
+
+    pub = published()
+    assert len(pub["gear"]) == 100 and {r["gr_alpha"] for r in pub["gear"] if r["h_com_star"] < 0.43} == {1.0}
+    assert {r["varied"] for r in pub["mass"]} == {"m_0", "m_1", "m_2", "default"}
+    plan = designs()
+    assert {d.varied for d in plan} == {"gear", "m_0", "m_1", "m_2"}
+    assert any(d.alpha == 1.0 for d in plan) and any(d.alpha == params.FIN_GEAR for d in plan)
