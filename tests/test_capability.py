@@ -105,3 +105,91 @@ def test_published_design_study_data_loads():
     plan = designs()
     assert {d.varied for d in plan} == {"gear", "m_0", "m_1", "m_2"}
     assert any(d.alpha == 1.0 for d in plan) and any(d.alpha == params.FIN_GEAR for d in plan)
+
+
+def _pitch(robot) -> torch.Tensor:
+    """Bike pitch (nose-down positive) of every world from its projected gravity."""
+    g = robot.projected_gravity
+    return torch.atan2(g[:, 0], -g[:, 2])
+
+
+def test_in_flight_the_angular_momentum_is_kept_and_the_rear_wheel_pitches_the_bike(rig):
+    """Swinging the neck in the air turns the bike but keeps the bodies' angular momentum (the check's
+    lift-off figure is the flight's); spinning the rear wheel up forward turns the bike nose-up.
+
+    While a joint moves, the motors' reflected rotor inertia (joint armature, which belongs to no body)
+    holds a little momentum, ~0.02 N m s per rad/s of neck speed: the bodies' sum returns to its start
+    once the neck is at rest again."""
+    from umv_lab.capability.jumps import STANDING
+
+    sim, r, act = rig.sim, rig.sim.robot, rig.sim.actuator
+    rig.place(STANDING)
+    everyone = torch.ones(2, dtype=torch.bool)
+    pos = torch.zeros(2, 3)
+    pos[:, 2] = 3.0
+    sim.reset_envs(everyone, pos, torch.tensor([0.0, 0.0, 0.0, 1.0]).expand(2, 4))
+    targets, vel = torch.zeros(2, len(act.joint_names)), torch.zeros(2, len(act.joint_names))
+    targets[:, act.joint_names.index("q_n")] = 1.8  # both worlds raise the neck
+    vel[1, act.joint_names.index("q_w")] = 70.0  # world 1 also spins the rear wheel up
+    start = sim.whole_body.angular_momentum(r.body_q, r.body_qd)[:, 1].clone()
+    during = torch.zeros(2)
+    for _ in range(13):  # 0.26 s of free fall, far above the ground: the neck swings up to its stop
+        sim.set_joint_targets(targets, vel)
+        sim.step()
+        now = sim.whole_body.angular_momentum(r.body_q, r.body_qd)[:, 1]
+        during = torch.maximum(during, (now - start).abs())
+    pitch, neck_speed = _pitch(r), r.joint_vel[:, r.joint_index("q_n")]
+    assert float(r.joint_pos[0, r.joint_index("q_n")]) > 1.8 and float(neck_speed.abs().max()) < 1.0, "swung, at rest"
+    assert float(pitch[0].abs()) > 0.3, "the swing turned the bike"
+    assert float((now - start).abs().max()) < 0.02, f"angular momentum {now.tolist()} after, {start.tolist()} before"
+    assert float(during.max()) < 0.4, "the armature's share while the neck moves at ~13 rad/s"
+    assert float(pitch[1]) < float(pitch[0]) - 0.02, "the wheel's spin-up turned the bike nose-up"
+
+
+def test_a_somersault_onto_the_table_is_not_a_jump_onto_it():
+    """Landing on the top counts as the table jump only if the bike never turned past 60 deg on the way."""
+    from umv_lab.capability.jumps import TABLE_1M, Rollout, landed_on_top, table_scores, table_success
+
+    steps, face = 5, 1.75
+    bottom = torch.tensor([0.0, 0.5, 1.3, 1.1, 1.0]).view(steps, 1, 1).expand(steps, 2, 2).clone()
+    wheel_x = torch.tensor([0.6, 1.2, 1.8, 2.2, 2.5]).view(steps, 1, 1).expand(steps, 2, 2).clone()
+    wheel_x[..., 1] -= 0.6  # the rear axle a wheelbase behind
+    upright = torch.ones(steps, 2)
+    upright[2, 1] = -0.9  # world 1 is upside down over the face
+    zeros = torch.zeros(steps, 2)
+    ro = Rollout(
+        time=torch.arange(steps) * 0.1,
+        com_z=zeros,
+        com_vz=zeros,
+        com_vx=zeros,
+        clearance=bottom.min(-1).values,
+        upright=upright,
+        pitch_momentum=zeros,
+        electrical_power=zeros,
+        mechanical_power=zeros,
+        bus_voltage=zeros,
+        neck=zeros,
+        head=zeros,
+        wheel_bottom=bottom,
+        wheel_x=wheel_x,
+        table_face=face,
+    )
+    assert landed_on_top(ro, 1.0).tolist() == [True, True]
+    assert table_success(ro, 1.0).tolist() == [True, False]
+    score = table_scores(ro, TABLE_1M.table_height)
+    assert float(score[1]) < 0.5 * float(score[0])
+
+
+def test_an_earlier_profile_widens_to_the_rolling_scenario_unchanged():
+    """A profile without wheel phases or pitch gains (an earlier check's) keeps its approach speed in
+    every phase and no feedback when searched on in the table scenario."""
+    from umv_lab.capability.jumps import PROFILE_DIM, TABLE_1M, decode, widen
+
+    old = torch.rand(3, PROFILE_DIM) * 2.0 - 1.0
+    values = decode(widen(old, TABLE_1M), TABLE_1M)
+    for phase in ("push", "tuck", "land"):
+        assert values[f"{phase}_wheel"] == pytest.approx(values["speed"], abs=1e-5)
+    for gain in ("neck_pitch_gain", "neck_rate_gain", "head_pitch_gain", "head_rate_gain"):
+        assert values[gain] == pytest.approx(torch.zeros(3), abs=1e-6)
+    with pytest.raises(ValueError, match="entries"):
+        decode(old, TABLE_1M)

@@ -10,7 +10,7 @@ import numpy as np
 import torch
 
 from umv_lab.capability.cem import cross_entropy_search
-from umv_lab.capability.jumps import PROFILE_DIM, SCENARIOS, JumpRig, Rollout, Scenario, scores, summary
+from umv_lab.capability.jumps import SCENARIOS, JumpRig, Rollout, Scenario, scores, summary, widen
 from umv_lab.capability.plots import plot_jumps
 from umv_lab.capability.statics import measure_statics
 
@@ -23,7 +23,7 @@ def best_jump(
 ) -> tuple[torch.Tensor, Rollout, dict]:
     """Search the scenario's profiles with every world of ``rig``; the best profile, its rollout and figures.
 
-    ``init (PROFILE_DIM,)`` starts the search from a profile (narrower, std 0.3); with ``iterations``
+    ``init (scenario.profile_dim,)`` starts the search from a profile (narrower, std 0.3); with ``iterations``
     0 that profile is only rolled out.
     """
 
@@ -44,7 +44,7 @@ def best_jump(
         result = cross_entropy_search(
             evaluate,
             designs=1,
-            dim=PROFILE_DIM,
+            dim=scenario.profile_dim,
             population=rig.num_envs,
             iterations=iterations,
             elites=max(4, rig.num_envs // 16),
@@ -91,7 +91,9 @@ def run_check(
     traces, profiles = {}, {}
     for name in scenarios:
         scenario = SCENARIOS[name]
-        profile, ro, figures = best_jump(rig, scenario, iterations, seed, init=starts.get(name))
+        start = starts.get(name)
+        start = None if start is None else widen(start, scenario)
+        profile, ro, figures = best_jump(rig, scenario, iterations, seed, init=start)
         report[name] = figures
         traces[name] = _trace(ro, figures)
         profiles[name] = profile.cpu()
@@ -127,7 +129,8 @@ def _verdict(report: dict) -> dict:
         good = bool(s["on_table"]) and s["peak_electrical_kw"] <= POWER_LIMIT_KW
         ok &= good
         lines.append(
-            f"rolling jump onto a 1 m table: both tyres on top {bool(s['on_table'])} (tyre heights "
+            f"rolling jump onto a 1 m table: both tyres on top, never turned over: {bool(s['on_table'])} "
+            f"(on top after turning over: {bool(s['landed_on_top'] and not s['kept_upright'])}, tyre heights "
             f"{s['final_tyre_heights']}), peak electrical {s['peak_electrical_kw']:.2f} kW: "
             f"{'PASS' if good else 'FAIL'}"
         )

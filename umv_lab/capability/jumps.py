@@ -1,20 +1,22 @@
 """Open-loop jumps on the simulator: a crouch/push/tuck/land profile, rolled out in many worlds at once.
 
-A profile is ``PROFILE_DIM`` numbers in [-1, 1] (``PHASES`` gives each one's range): when the push
-starts (within the scenario's start window), the rear wheel's speed setpoint (a rider may speed up
-before a table), and for each of three phases after the start (push, tuck, land) a neck setpoint, a
-head pitch offset and, for push and tuck, a duration. Before the start the neck is pressed onto its
-fold stop. The head is servoed level on the measured neck angle (``q_h* = -q_n + offset``), so the
-search shapes the neck's push and a little head pitch, not a whip of the head. Setpoints go through
-the PD law of a formulation (Table S2 gains, zero velocity setpoints, as a policy's would) and the
-full motor and battery model; they may lie past the joint stops: that is how a PD law asks for full
-torque.
+A profile is numbers in [-1, 1] (``Scenario.phases`` gives each one's range): when the push starts
+(within the scenario's start window), the rear wheel's speed setpoint (a rider may speed up before a
+table), and for each of three phases after the start (push, tuck, land) a neck setpoint, a head
+pitch offset and, for push and tuck, a duration; a rolling scenario adds a rear-wheel speed setpoint
+per phase (``WHEEL_PHASES``: the wheel's torque on the ground, and in the air its reaction on the
+bike, is the one pitch lever that the neck's swing does not couple to the lift). Before the start the
+neck is pressed onto its fold stop. The head is servoed level on the measured neck angle
+(``q_h* = -q_n + offset``), so the search shapes the neck's push and a little head pitch, not a whip
+of the head. Setpoints go through the PD law of a formulation (Table S2 gains, zero velocity
+setpoints, as a policy's would) and the full motor and battery model; they may lie past the joint
+stops: that is how a PD law asks for full torque.
 """
 
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 import torch
 
@@ -24,20 +26,32 @@ from umv_lab.sim.simulation import Simulation
 
 AIRBORNE = 0.01  # m: both tyres this far above the ground count as airborne
 FOLDED = -0.5  # rad: neck setpoint before the push (pressed onto its fold stop)
+NECK_TOP = robot_params.joint_params("locked")["q_n"].upper  # rad: the neck's upper stop
 # (name, low, high) of each profile entry; "start" and "speed" scale into the scenario's own ranges
 PHASES = (
     ("start", 0.0, 1.0),
     ("speed", 0.0, 1.0),
-    ("push_neck", 1.0, 3.7),  # rad: up to 1.5 rad past the upper stop (full torque)
+    ("push_neck", 1.0, NECK_TOP + 3.0),  # rad: up to 3 rad past the upper stop (full torque through the PD law)
     ("push_seconds", 0.1, 0.5),
     ("push_head", -0.8, 0.8),  # rad: head pitch offset about level
-    ("tuck_neck", -1.0, 1.5),
+    ("tuck_neck", -2.0, 1.5),  # rad: down to 2 rad past the fold stop
     ("tuck_seconds", 0.05, 0.6),
     ("tuck_head", -0.8, 0.8),
     ("land_neck", -0.5, 2.0),
     ("land_head", -0.8, 0.8),
 )
-PROFILE_DIM = len(PHASES)
+PROFILE_DIM = len(PHASES)  # a profile without wheel phases (standing, clearance, the design study)
+WHEEL_SPEED = (-3.0, 11.0)  # m/s at the tyre: braking to 77 rad/s (the wheel's limit)
+WHEEL_PHASES = tuple((f"{name}_wheel", *WHEEL_SPEED) for name in ("push", "tuck", "land"))
+# Pitch feedback in the air (tuck and land phases): setpoints move with the bike's pitch theta
+# (nose-down positive, rad) and pitch rate (rad/s). Raising the neck or pitching the head forward
+# turns the bike nose-up by reaction, so positive gains right a bike that noses over.
+FEEDBACK_PHASES = (
+    ("neck_pitch_gain", 0.0, 3.0),  # rad of neck setpoint per rad of pitch
+    ("neck_rate_gain", 0.0, 0.4),  # rad per rad/s
+    ("head_pitch_gain", -3.0, 3.0),
+    ("head_rate_gain", -0.4, 0.4),
+)
 
 
 @dataclass(frozen=True)
@@ -52,25 +66,72 @@ class Scenario:
     table_height: float = 0.0  # m; 0: no table
     table_distance: float = 1.0  # m from the front tyre to the table's face at the start
     table_depth: float = 1.6  # m
+    wheel_phases: bool = False  # the profile sets the rear wheel's speed in each phase
+    pitch_feedback: bool = False  # the profile's air phases feed the bike's pitch back to neck and head
+
+    @property
+    def phases(self) -> tuple[tuple[str, float, float], ...]:
+        """(name, low, high) of each entry of this scenario's profiles."""
+        return PHASES + (WHEEL_PHASES if self.wheel_phases else ()) + (FEEDBACK_PHASES if self.pitch_feedback else ())
+
+    @property
+    def profile_dim(self) -> int:
+        """Length of this scenario's profiles."""
+        return len(self.phases)
 
 
 STANDING = Scenario("standing", seconds=1.4, start_window=(0.0, 0.2))
 LEVEL_TILT = math.radians(20.0)  # the "clearance" scenario: how high both tyres get with the bike this level
 CLEARANCE = Scenario("clearance", seconds=1.4, start_window=(0.0, 0.2))
-TABLE_1M = Scenario("table", seconds=2.6, start_window=(0.0, 1.0), start_speed=1.3, top_speed=2.5, table_height=1.0)
+TABLE_1M = Scenario(
+    "table",
+    seconds=2.6,
+    start_window=(0.0, 1.0),
+    start_speed=1.3,
+    top_speed=2.5,
+    table_height=1.0,
+    wheel_phases=True,
+    pitch_feedback=True,
+)
 SCENARIOS = {s.name: s for s in (STANDING, TABLE_1M, CLEARANCE)}
 
 
 def decode(profiles: torch.Tensor, scenario: Scenario) -> dict[str, torch.Tensor]:
-    """Physical values ``(N,)`` of each profile entry (``PHASES``), from ``profiles (N, PROFILE_DIM)``."""
+    """Physical values ``(N,)`` of each profile entry, from ``profiles (N, scenario.profile_dim)``."""
+    if profiles.shape[-1] != scenario.profile_dim:
+        raise ValueError(
+            f"{scenario.name} profiles have {scenario.profile_dim} entries "
+            f"({', '.join(n for n, _, _ in scenario.phases)}), got {profiles.shape[-1]}"
+        )
     out = {}
-    for i, (name, lo, hi) in enumerate(PHASES):
+    for i, (name, lo, hi) in enumerate(scenario.phases):
         if name == "start":
             lo, hi = scenario.start_window
         elif name == "speed":
             lo, hi = scenario.start_speed, max(scenario.top_speed, scenario.start_speed)
         out[name] = lo + (profiles[:, i] + 1.0) * 0.5 * (hi - lo)
     return out
+
+
+def widen(profile: torch.Tensor, scenario: Scenario) -> torch.Tensor:
+    """An earlier, shorter profile as one of ``scenario``: added wheel phases keep the approach speed, gains 0."""
+    base = len(PHASES)
+    if profile.shape[-1] == scenario.profile_dim or profile.shape[-1] < base:
+        return profile
+    parts = [profile[..., :base]]
+    if scenario.wheel_phases:
+        if profile.shape[-1] >= base + len(WHEEL_PHASES):
+            parts.append(profile[..., base : base + len(WHEEL_PHASES)])
+        else:
+            no_extras = replace(scenario, wheel_phases=False, pitch_feedback=False)
+            speed = decode(profile[..., :base].reshape(-1, base), no_extras)["speed"]
+            lo, hi = WHEEL_SPEED
+            held = (2.0 * (speed - lo) / (hi - lo) - 1.0).reshape(*profile.shape[:-1], 1)
+            parts.append(held.expand(*profile.shape[:-1], len(WHEEL_PHASES)))
+    if scenario.pitch_feedback:
+        zero = torch.tensor([2.0 * (0.0 - lo) / (hi - lo) - 1.0 for _, lo, hi in FEEDBACK_PHASES])
+        parts.append(zero.to(profile).expand(*profile.shape[:-1], len(FEEDBACK_PHASES)))
+    return torch.cat(parts, dim=-1)
 
 
 @dataclass
@@ -80,8 +141,10 @@ class Rollout:
     time: torch.Tensor  # (T,) s
     com_z: torch.Tensor
     com_vz: torch.Tensor
+    com_vx: torch.Tensor  # forward
     clearance: torch.Tensor  # lowest tyre point above the ground [m]
     upright: torch.Tensor  # bike z axis, world z component
+    pitch_momentum: torch.Tensor  # whole-body angular momentum about y [N m s], nose-down positive
     electrical_power: torch.Tensor  # W, peak over the policy step
     mechanical_power: torch.Tensor  # W
     bus_voltage: torch.Tensor  # V, lowest over the policy step
@@ -137,7 +200,7 @@ class JumpRig:
         return face
 
     def rollout(self, profiles: torch.Tensor, scenario: Scenario) -> Rollout:
-        """Run ``profiles (num_envs, PROFILE_DIM)`` through ``scenario`` from its start."""
+        """Run ``profiles (num_envs, scenario.profile_dim)`` through ``scenario`` from its start."""
         sim, r, act = self.sim, self.sim.robot, self.sim.actuator
         face = self.place(scenario)
         steps = round(scenario.seconds / sim.step_dt)
@@ -146,28 +209,41 @@ class JumpRig:
         land_at = tuck_at + p["tuck_seconds"]
         pos = torch.zeros(self.num_envs, len(act.joint_names), device=self.dev)
         vel = torch.zeros_like(pos)
-        vel[:, self._col["q_w"]] = p["speed"] / robot_params.UMV.wheel_radius
+        approach = p["speed"] / robot_params.UMV.wheel_radius
         series: dict[str, list[torch.Tensor]] = {name: [] for name in Rollout.__dataclass_fields__}
         for s in range(steps):
             t = s * sim.step_dt
             phase = [t >= p["start"], t >= tuck_at, t >= land_at]
             neck = torch.full_like(tuck_at, FOLDED)
             offset = torch.zeros_like(tuck_at)
+            wheel = approach
             for now, name in zip(phase, ("push", "tuck", "land")):
                 neck = torch.where(now, p[f"{name}_neck"], neck)
                 offset = torch.where(now, p[f"{name}_head"], offset)
+                if scenario.wheel_phases:
+                    wheel = torch.where(now, p[f"{name}_wheel"] / robot_params.UMV.wheel_radius, wheel)
+            vel[:, self._col["q_w"]] = wheel
+            if scenario.pitch_feedback:
+                grav, rate = r.projected_gravity, r.root_ang_vel_b[:, 1]
+                pitch = torch.atan2(grav[:, 0], -grav[:, 2])  # nose-down positive
+                air = phase[1].float()
+                neck = neck + air * (p["neck_pitch_gain"] * pitch + p["neck_rate_gain"] * rate)
+                offset = offset + air * (p["head_pitch_gain"] * pitch + p["head_rate_gain"] * rate)
             pos[:, self._col["q_n"]] = neck
             pos[:, self._col["q_h"]] = -r.joint_pos[:, self._jn] + offset
             sim.set_joint_targets(pos, vel)
             sim.step()
             wheels = r.body_pos[:, self._wheels]  # (N, 2, 3) axles
             series["com_z"].append(sim.whole_body.com(r.body_q)[:, 2])
-            series["com_vz"].append(sim.whole_body.com_velocity(r.body_qd)[:, 2])
+            com_vel = sim.whole_body.com_velocity(r.body_qd)
+            series["com_vz"].append(com_vel[:, 2])
+            series["com_vx"].append(com_vel[:, 0])
             bottom = wheels[..., 2] - robot_params.UMV.wheel_radius
             series["wheel_bottom"].append(bottom)
             series["wheel_x"].append(wheels[..., 0])
             series["clearance"].append(bottom.min(1).values)
             series["upright"].append(-r.projected_gravity[:, 2])
+            series["pitch_momentum"].append(sim.whole_body.angular_momentum(r.body_q, r.body_qd)[:, 1])
             series["electrical_power"].append(act.peak_power.clone())
             series["mechanical_power"].append(act.mechanical_power.clone())
             series["bus_voltage"].append(act.min_voltage.clone())
@@ -187,42 +263,57 @@ def standing_scores(ro: Rollout) -> torch.Tensor:
     return apex - 1.0 * (~(airborne & upright)).float()
 
 
-def tyre_crossing_heights(ro: Rollout) -> torch.Tensor:
-    """Height of each tyre ``(N, 2)`` when its front first reaches the table's face with the bike upright-ish.
+UPRIGHT = 0.5  # cos 60 deg: a rolling jump that tips the bike further than this has turned over
+FLIP_SHARE = 0.1  # of the score kept by a rolling jump that turned over on the way
 
-    0 for a tyre that never reaches the face that way (a robot turning over does not count).
-    """
-    upright = (ro.upright > 0.5).unsqueeze(-1)  # within 60 deg
-    reach = (ro.wheel_x >= ro.table_face - robot_params.UMV.wheel_radius) & upright  # (T, N, 2)
+
+def tyre_crossing_heights(ro: Rollout) -> torch.Tensor:
+    """Height of each tyre's bottom ``(N, 2)`` when its front first reaches the table's face (0: never)."""
+    reach = ro.wheel_x >= ro.table_face - robot_params.UMV.wheel_radius  # (T, N, 2)
     first = reach.float().argmax(0)  # first True (0 when none)
     height = torch.gather(ro.wheel_bottom, 0, first.unsqueeze(0)).squeeze(0)
     return torch.where(reach.any(0), height, torch.zeros_like(height))
 
 
-def table_success(ro: Rollout, table_height: float) -> torch.Tensor:
-    """Both tyres cleared the face and ended on the table top (within 5 cm), the bike upright (30 deg)."""
+def kept_upright(ro: Rollout) -> torch.Tensor:
+    """Worlds ``(N,)`` whose bike stayed within 60 deg of upright all along (no flip onto the table)."""
+    return (ro.upright > UPRIGHT).all(0)
+
+
+def landed_on_top(ro: Rollout, table_height: float) -> torch.Tensor:
+    """Both tyres cleared the face and ended on the top (within 5 cm), the bike upright (30 deg) at the end."""
     bottom, x = ro.wheel_bottom[-1], ro.wheel_x[-1]
     cleared = (tyre_crossing_heights(ro) >= table_height - 0.02).all(1)
     on_top = ((bottom - table_height).abs() < 0.05).all(1) & (x > ro.table_face + 0.05).all(1)
     return cleared & on_top & (ro.upright[-1] > math.cos(math.radians(30.0)))
 
 
+def table_success(ro: Rollout, table_height: float) -> torch.Tensor:
+    """Landed on the top (``landed_on_top``) without turning over on the way: a jump, not a somersault."""
+    return landed_on_top(ro, table_height) & kept_upright(ro)
+
+
 def table_scores(ro: Rollout, table_height: float) -> torch.Tensor:
     """Clearing the face with both tyres first (the lower crossing height), then landing on the top upright.
 
     The landing terms (tyres near the top past the face, uprightness at the end) count in proportion to
-    the clearance, so staying on the ground upright scores nothing; success adds 2.
+    the clearance, so staying on the ground upright scores nothing; a bike that turns over on the way
+    (a flip onto the table) keeps a tenth of the score; success adds 2.
     """
     cleared = (tyre_crossing_heights(ro) / table_height).clamp(max=1.0).min(1).values
     near = 1.0 - (ro.wheel_bottom[-1] - table_height).abs().clamp(max=table_height) / table_height  # (N, 2)
     past = (ro.wheel_x[-1] > ro.table_face).float()
     landing = (near * past).mean(1) + ro.upright[-1].clamp(min=0.0)
-    return 2.0 * cleared + cleared * landing + 2.0 * table_success(ro, table_height).float()
+    score = 2.0 * cleared + cleared * landing
+    score = torch.where(kept_upright(ro), score, FLIP_SHARE * score)
+    return score + 2.0 * table_success(ro, table_height).float()
 
 
 def level_clearance(ro: Rollout) -> torch.Tensor:
-    """Highest height ``(N,)`` that both tyres reach at once while the bike is within ``LEVEL_TILT`` of upright."""
-    level = ro.upright > math.cos(LEVEL_TILT)
+    """Highest height ``(N,)`` that both tyres reach at once with the bike within ``LEVEL_TILT`` of upright,
+    before it ever tipped past 60 deg (a bike passing level again in a somersault does not count)."""
+    not_yet_over = torch.cummin(ro.upright, 0).values > UPRIGHT
+    level = (ro.upright > math.cos(LEVEL_TILT)) & not_yet_over
     return torch.where(level, ro.clearance, torch.full_like(ro.clearance, -1.0)).max(0).values
 
 
@@ -251,12 +342,17 @@ def summary(ro: Rollout, scenario: Scenario, world: int = 0) -> dict[str, float]
         "liftoff_time": float(ro.time[lift]) if lift >= 0 else float("nan"),
         "liftoff_com": float(com[lift]) if lift >= 0 else float("nan"),
         "liftoff_vz": float(ro.com_vz[lift, world]) if lift >= 0 else float("nan"),
+        "liftoff_vx": float(ro.com_vx[lift, world]) if lift >= 0 else float("nan"),
+        "liftoff_pitch_momentum": float(ro.pitch_momentum[lift, world]) if lift >= 0 else float("nan"),
         "upright_at_apex": float(ro.upright[int(com.argmax()), world]),
         "level_clearance": float(level_clearance(ro)[world]),
         "profile": {k: round(float(v[world]), 3) for k, v in ro.extra.items()},
     }
     if scenario.table_height > 0.0:
         out["on_table"] = float(table_success(ro, scenario.table_height)[world])
+        out["landed_on_top"] = float(landed_on_top(ro, scenario.table_height)[world])
+        out["kept_upright"] = float(kept_upright(ro)[world])
+        out["lowest_upright"] = float(ro.upright[:, world].min())
         out["crossing_heights"] = [round(float(v), 3) for v in tyre_crossing_heights(ro)[world]]
         out["final_tyre_heights"] = [round(float(v), 3) for v in ro.wheel_bottom[-1, world]]
     return out
