@@ -83,7 +83,7 @@ def run_check(
 
     ``init``: a ``profiles.pt`` of an earlier check (scenario name -> profile) to start each search from.
     """
-    starts = torch.load(init) if init is not None else {}
+    starts = torch.load(init, weights_only=True) if init is not None else {}
     statics = measure_statics(device)
     print("\n".join(statics.lines()))
     rig = JumpRig(population, device)

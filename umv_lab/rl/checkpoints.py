@@ -1,9 +1,14 @@
-"""Finding checkpoints in run directories."""
+"""Finding checkpoints in run directories, and reading them without running code from them."""
 
 from __future__ import annotations
 
+import pickle
 import re
+import zipfile
 from pathlib import Path
+from typing import Any
+
+import torch
 
 from umv_lab.managers.errors import ConfigError
 
@@ -32,3 +37,55 @@ def resolve_checkpoint(path: str | Path) -> Path:
 def run_dir_of(checkpoint: Path) -> Path:
     """The run directory holding ``checkpoint`` (where its config.yaml is)."""
     return checkpoint.parent
+
+
+class UnreadableCheckpointError(ConfigError):
+    """A checkpoint file that cannot be read at all (truncated by an interrupted save, or not a torch file)."""
+
+
+def load_checkpoint(path: Path, map_location: str | None = "cpu") -> dict[str, Any]:
+    """The contents of an rsl-rl checkpoint, unpickled with ``weights_only=True``.
+
+    Only tensors and plain containers are accepted, so a file from elsewhere cannot run code when
+    it is loaded (rsl-rl's own ``OnPolicyRunner.load`` unpickles anything). A refused, unreadable or
+    foreign file raises a one-line ``ConfigError``.
+    """
+    try:
+        loaded = torch.load(path, weights_only=True, map_location=map_location)
+    except pickle.UnpicklingError as e:
+        first = str(e).strip().splitlines()[0] if str(e).strip() else type(e).__name__
+        raise ConfigError(
+            f"checkpoint '{path}' holds more than tensors and plain data, refused (unpickling it could run "
+            f"code): {first}"
+        ) from None
+    except (RuntimeError, EOFError, OSError, zipfile.BadZipFile, ValueError) as e:
+        first = str(e).strip().splitlines()[0] if str(e).strip() else type(e).__name__
+        raise UnreadableCheckpointError(
+            f"checkpoint '{path}' cannot be read (truncated, or not a torch file?): {first}"
+        ) from None
+    keys = ("actor_state_dict", "critic_state_dict", "optimizer_state_dict", "iter")
+    if not isinstance(loaded, dict) or any(k not in loaded for k in keys):
+        found = ", ".join(map(str, loaded)) if isinstance(loaded, dict) else type(loaded).__name__
+        raise ConfigError(f"'{path}' is not an rsl-rl checkpoint: needs {', '.join(keys)}; holds {found}")
+    return loaded
+
+
+def restore_runner(runner: Any, loaded: dict[str, Any]) -> dict[str, Any]:
+    """Put a ``load_checkpoint`` result into an rsl-rl runner (models, optimizer, iteration); its ``infos``."""
+    if runner.alg.load(loaded, None, True):
+        runner.current_learning_iteration = loaded["iter"]
+    return loaded.get("infos") or {}
+
+
+def load_latest_readable(found: list[Path], map_location: str | None) -> tuple[Path, dict[str, Any]]:
+    """The newest of ``found`` (sorted by iteration) that can be read, and its contents.
+
+    A newest file cut short by an interrupted save is skipped with a warning, so that a resume goes on
+    from the checkpoint before it; a refused file (not plain data) stops the resume.
+    """
+    for path in reversed(found):
+        try:
+            return path, load_checkpoint(path, map_location)
+        except UnreadableCheckpointError as e:
+            print(f"[umv_lab] warning: skipping {e}", flush=True)
+    raise ConfigError(f"no readable checkpoint among {', '.join(p.name for p in found)}")

@@ -10,7 +10,7 @@ import yaml
 
 from umv_lab.config.loader import apply_overrides
 from umv_lab.managers.errors import ConfigError
-from umv_lab.rl.checkpoints import resolve_checkpoint, run_dir_of
+from umv_lab.rl.checkpoints import load_checkpoint, resolve_checkpoint, restore_runner, run_dir_of
 
 
 def run_config_of(checkpoint: Path) -> dict[str, Any]:
@@ -35,17 +35,18 @@ def load_trained(checkpoint: str | Path, overrides: list[str], log: bool = False
     text = str(checkpoint)
     if text.startswith("untrained:"):
         cfg = compose_task(text.split(":", 1)[1])
-        ckpt = None
+        loaded = None
     else:
         ckpt = resolve_checkpoint(text)
         cfg = run_config_of(ckpt)
+        loaded = load_checkpoint(ckpt)  # before the env is built: a bad file costs nothing
     cfg["run"].pop("resume_dir", None)
     apply_overrides(cfg, overrides)
     seed_everything(int(cfg["agent"].get("seed", 0)))
     env = make_env(cfg, log=log)
     runner = make_runner(env, cfg, log_dir=None)
-    if ckpt is not None:
-        runner.load(str(ckpt), map_location=str(env.device))
+    if loaded is not None:
+        restore_runner(runner, loaded)
     actor = runner.alg.get_policy()
     actor.eval()
     return cfg, env, actor

@@ -14,7 +14,7 @@ import torch
 import yaml
 
 from umv_lab.envs.factory import make_env
-from umv_lab.rl.checkpoints import checkpoints
+from umv_lab.rl.checkpoints import checkpoints, load_latest_readable, restore_runner
 from umv_lab.rl.distributed import DistInfo, barrier, broadcast_object, device_for_rank, init_process_group
 from umv_lab.rl.env_state import restore_env_state, save_env_state_with_checkpoints
 
@@ -112,14 +112,15 @@ def _train(cfg: dict[str, Any], info: DistInfo, device: str) -> Path:
     save_env_state_with_checkpoints(runner, env)
     start = 0
     if found:
-        infos = runner.load(str(found[-1]), map_location=str(env.device))
-        restored = restore_env_state(env, (infos or {}).get("env_state"))
+        latest, loaded = load_latest_readable(found, map_location=str(env.device))
+        infos = restore_runner(runner, loaded)
+        restored = restore_env_state(env, infos.get("env_state"))
         start = runner.current_learning_iteration + 1
         runner.current_learning_iteration = start
         env.common_step_counter = start * env.num_steps_per_env
         if info.is_main:
             kept = " with the terrain levels" if restored else ""
-            print(f"[umv_lab] resumed from {found[-1].name}{kept}: iteration {start}", flush=True)
+            print(f"[umv_lab] resumed from {latest.name}{kept}: iteration {start}", flush=True)
     remaining = int(cfg["agent"]["max_iterations"]) - start
     if remaining <= 0:
         if info.is_main:

@@ -50,15 +50,19 @@ class WholeBody:
         shift = (d * d).sum(-1)[..., None, None] * eye - d.unsqueeze(-1) * d.unsqueeze(-2)
         return (own + self.mass[..., None, None] * shift).sum(1)
 
-    def angular_momentum(self, body_q: torch.Tensor, body_qd: torch.Tensor) -> torch.Tensor:
-        """Whole-robot angular momentum about its CoM ``(N, 3)`` in world axes [N m s].
+    def angular_momentum_by_body(self, body_q: torch.Tensor, body_qd: torch.Tensor) -> torch.Tensor:
+        """Each body's share ``(N, B, 3)`` of the angular momentum about the whole-body CoM [N m s], world axes.
 
-        Each body's spin (its inertia times its angular velocity, ``body_qd[..., 3:6]``) plus the moment of
-        its CoM's momentum about the whole-body CoM; conserved in flight, where only gravity acts.
+        A share is the body's spin (its inertia times its angular velocity, ``body_qd[..., 3:6]``) plus
+        the moment of its CoM's momentum relative to the whole-body CoM.
         """
         rot = _rotation_matrix(body_q[..., 3:7])
         own = rot @ self.inertia_local @ rot.transpose(-1, -2)
         spin = (own @ body_qd[..., 3:6].unsqueeze(-1)).squeeze(-1)
         d = self.body_com(body_q) - self.com(body_q).unsqueeze(1)
         v = body_qd[..., :3] - self.com_velocity(body_qd).unsqueeze(1)
-        return (spin + self.mass.unsqueeze(-1) * torch.cross(d, v, dim=-1)).sum(1)
+        return spin + self.mass.unsqueeze(-1) * torch.cross(d, v, dim=-1)
+
+    def angular_momentum(self, body_q: torch.Tensor, body_qd: torch.Tensor) -> torch.Tensor:
+        """Whole-robot angular momentum about its CoM ``(N, 3)`` in world axes [N m s]; conserved in flight."""
+        return self.angular_momentum_by_body(body_q, body_qd).sum(1)
