@@ -4,11 +4,14 @@ from __future__ import annotations
 
 import subprocess
 import sys
+from pathlib import Path
 
 import pytest
 
 from umv_lab.config.loader import apply_overrides, compose_task, load_run_config
 from umv_lab.managers.errors import ConfigError
+
+ROOT = Path(__file__).resolve().parents[1]
 
 
 def _umv(*args: str) -> subprocess.CompletedProcess:
@@ -26,6 +29,11 @@ def _umv(*args: str) -> subprocess.CompletedProcess:
         (["train", "resume=/nonexistent/run"], "is not a run directory"),
         (["eval", "checkpoint=/nonexistent/model_3.pt"], "does not exist"),
         (["trian"], "unknown command 'trian' (did you mean 'train'?)"),
+        (["train", "task=drive", "env.num_envs=abc"], "'env.num_envs=abc': expected an integer"),
+        (["train", "task=drive", "agent.max_iterations=-5"], "'agent.max_iterations=-5': must be positive"),
+        (["eval", f"checkpoint={ROOT / 'checkpoints/drive_gpu'}", "num_envs=abc"], "num_envs must be a positive"),
+        (["play", f"policy={ROOT / 'README.md'}"], "is not an ONNX model"),
+        (["bench", "physics", "num_envs=[0]"], "num_envs must be a positive integer, got '0'"),
     ],
 )
 def test_user_errors_are_one_line(args, expect):
@@ -33,6 +41,20 @@ def test_user_errors_are_one_line(args, expect):
     assert out.returncode == 2, out.stderr
     assert expect in out.stderr
     assert "Traceback" not in out.stderr and len(out.stderr.strip().splitlines()) == 1
+
+
+def test_overrides_keep_the_type_of_the_setting_they_replace():
+    cfg = compose_task("drive")
+    apply_overrides(cfg, ["agent.algorithm.learning_rate=1", "env.num_envs=8"])
+    rate = cfg["agent"]["algorithm"]["learning_rate"]
+    assert rate == 1.0 and isinstance(rate, float)
+    assert cfg["env"]["num_envs"] == 8
+    with pytest.raises(ConfigError, match="expected true or false"):
+        apply_overrides(cfg, ["sim.use_graph=1"])
+    with pytest.raises(ConfigError, match="expected an integer"):
+        apply_overrides(cfg, ["env.num_envs=2.5"])
+    apply_overrides(cfg, ["+env.note=3"])  # an added key takes any value
+    assert cfg["env"]["note"] == 3
 
 
 def test_list_shows_drive():

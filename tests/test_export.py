@@ -144,3 +144,16 @@ def test_play_runs_the_onnx_policy(cli_export, capsys):
     stats = json.loads(text.strip().splitlines()[-1])
     assert stats["steps"] == 20 and set(stats["terminations"]) >= {"time_out", "base_head_contact"}
     assert all(v > 0.0 for v in stats["metrics"].values()), "running episodes are closed for the metrics"
+
+
+def test_export_goes_beside_the_run_and_replaces_a_file_only_when_asked(run_dir, cli_export, capsys):
+    _, _, existing = cli_export
+    before = existing.read_bytes()
+    assert main(["export", str(run_dir), f"out={existing}"]) == 2
+    assert "overwrite=true" in capsys.readouterr().err
+    assert existing.read_bytes() == before, "the existing file is untouched"
+    with contextlib.redirect_stdout(io.StringIO()):
+        assert main(["export", str(run_dir)]) == 0
+    assert (run_dir / "drive.onnx").is_file(), "the default destination is the run directory"
+    assert main(["export", str(run_dir), "overwrite=maybe"]) == 2
+    assert "overwrite must be true or false" in capsys.readouterr().err

@@ -19,6 +19,7 @@ from typing import Any
 import torch
 import yaml
 
+from umv_lab.config.loader import positive
 from umv_lab.managers.errors import ConfigError
 
 MODES = ("physics", "env", "ppo", "all")
@@ -50,8 +51,9 @@ def _parse(args: list[str]) -> tuple[str, dict[str, Any]]:
             opts["overrides"].append(a)
     if opts["num_envs"] is None:
         opts["num_envs"] = [1024, 4096, 8192] if str(opts["sim.device"]).startswith("cuda") else [64, 256]
-    if isinstance(opts["num_envs"], int):
+    if not isinstance(opts["num_envs"], list):
         opts["num_envs"] = [opts["num_envs"]]
+    opts["num_envs"] = [positive("bench", "num_envs", n) for n in opts["num_envs"]]
     return args[0], opts
 
 

@@ -129,6 +129,62 @@ def _walk(cfg: dict[str, Any], key: str, create: bool) -> tuple[dict[str, Any], 
     return node, parts[-1]
 
 
+# settings that must be a positive number whatever the task says
+POSITIVE = (
+    "env.num_envs",
+    "env.episode_length_s",
+    "agent.max_iterations",
+    "agent.num_steps_per_env",
+    "agent.save_interval",
+)
+
+
+# settings that are counts: an override must give an integer (other numbers may be written either way)
+INTEGER = (
+    "env.num_envs",
+    "agent.max_iterations",
+    "agent.num_steps_per_env",
+    "agent.save_interval",
+    "agent.seed",
+    "sim.decimation",
+    "sim.num_obstacles",
+    "sim.nconmax",
+    "sim.njmax",
+    "sim.solver_iterations",
+    "sim.ls_iterations",
+)
+
+
+def _checked(key: str, old: Any, value: Any) -> Any:
+    """``value`` for a key that held ``old``: a boolean for a boolean, a number for a number (an integer
+    for a count, ``INTEGER``), positive for ``POSITIVE``; text and containers take anything."""
+    is_number = isinstance(value, int | float) and not isinstance(value, bool)
+    if isinstance(old, bool) and not isinstance(value, bool):
+        raise ConfigError(f"'{key}={value}': expected true or false, as the task's value {old!r} is")
+    if isinstance(old, int | float) and not isinstance(old, bool):
+        if key in INTEGER and not (is_number and isinstance(value, int)):
+            raise ConfigError(f"'{key}={value}': expected an integer, as the task's value {old!r} is")
+        if not is_number:
+            raise ConfigError(f"'{key}={value}': expected a number, as the task's value {old!r} is")
+        if isinstance(old, float):
+            value = float(value)
+    if key in POSITIVE and is_number and value <= 0:
+        raise ConfigError(f"'{key}={value}': must be positive")
+    return value
+
+
+def positive(command: str, name: str, value: Any, kind: type = int) -> int | float:
+    """A command option ``value`` (text or number) as a positive ``kind`` (int or float), or a one-line error."""
+    words = "a positive integer" if kind is int else "a positive number"
+    try:
+        number = kind(str(value).strip()) if not isinstance(value, bool) else None
+    except ValueError:
+        number = None
+    if number is None or number <= 0:
+        raise ConfigError(f"{command}: {name} must be {words}, got '{value}'")
+    return number
+
+
 def apply_overrides(cfg: dict[str, Any], overrides: list[str]) -> dict[str, Any]:
     """Apply ``key=value`` / ``+key=value`` / ``~key`` overrides to ``cfg`` in place."""
     for ov in overrides:
@@ -145,7 +201,7 @@ def apply_overrides(cfg: dict[str, Any], overrides: list[str]) -> dict[str, Any]
                 f"{', '.join(map(str, node))} (use +{key}=... to add a key)"
             )
         else:
-            node[leaf] = value
+            node[leaf] = _checked(key, node[leaf], value) if op == "=" else value
     return cfg
 
 

@@ -8,5 +8,4 @@ from pathlib import Path
 REPO_ROOT = Path(os.environ.get("UMV_LAB_ROOT", Path(__file__).resolve().parents[2]))
 TASKS_DIR = REPO_ROOT / "tasks"
 CURRICULA_DIR = REPO_ROOT / "curricula"
-EXPORT_DIR = REPO_ROOT / "export"
 LOGS_DIR = REPO_ROOT / "logs"

@@ -12,7 +12,7 @@ import json
 from pathlib import Path
 from typing import Any
 
-from umv_lab.config.loader import parse_cli, split_options
+from umv_lab.config.loader import parse_cli, positive, split_options
 from umv_lab.managers.errors import ConfigError
 
 OPTIONS = ("checkpoint", "num_envs", "seconds", "out", "suite", "repeats", "heights", "gaps", "variants")
@@ -41,6 +41,9 @@ def run_eval(args: list[str]) -> int:
         raise ConfigError(f"eval: {', '.join(groups)}= is not an eval option; use checkpoint=<run dir>")
     if not opts["checkpoint"]:
         raise ConfigError("eval: missing checkpoint=<run dir | model_<it>.pt | untrained:<task>>")
+    for name, kind in (("num_envs", int), ("repeats", int), ("seconds", float)):
+        if opts[name] is not None:
+            opts[name] = positive("eval", name, opts[name], kind)
     formulation = _formulation_of(opts["checkpoint"])
     if formulation == "waypoint":
         return _run_waypoint(opts, overrides)

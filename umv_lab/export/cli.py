@@ -1,4 +1,5 @@
-"""``umv export <run dir | model_<it>.pt> [out=export/<task>.onnx] [samples=10000] [tol=1e-5] [overrides]``."""
+"""``umv export <run dir | model_<it>.pt> [out=<run dir>/<task>.onnx] [overwrite=false] [samples=10000] [tol=1e-5]
+[overrides]``: an existing file (the shipped ``export/<task>.onnx`` too) is replaced only with ``overwrite=true``."""
 
 from __future__ import annotations
 
@@ -8,10 +9,9 @@ from pathlib import Path
 from typing import Any
 
 from umv_lab.config.loader import split_options
-from umv_lab.config.paths import EXPORT_DIR
 from umv_lab.managers.errors import ConfigError
 
-OPTIONS = {"checkpoint": None, "out": None, "samples": "10000", "tol": "1e-5"}
+OPTIONS = {"checkpoint": None, "out": None, "overwrite": "false", "samples": "10000", "tol": "1e-5"}
 
 
 def export_policy(cfg: dict[str, Any], env: Any, actor: Any, checkpoint: str, out: str | Path) -> Path:
@@ -45,7 +45,26 @@ def _parse(args: list[str]) -> tuple[dict[str, str | None], list[str]]:
         rest.remove(positional[0])
     if not opts["checkpoint"]:
         raise ConfigError("missing checkpoint: umv export <run dir | model_<it>.pt> [out=<file.onnx>]")
+    if str(opts["overwrite"]).lower() not in ("true", "false"):
+        raise ConfigError(f"export: overwrite must be true or false, got '{opts['overwrite']}'")
     return opts, rest
+
+
+def _destination(opts: dict[str, str | None]) -> Path:
+    """``out=``, or ``<task>.onnx`` in the checkpoint's run directory; an existing file needs ``overwrite=true``."""
+    from umv_lab.rl.checkpoints import resolve_checkpoint, run_dir_of
+    from umv_lab.rl.policy import run_config_of
+
+    if opts["out"]:
+        out = Path(opts["out"])
+    elif str(opts["checkpoint"]).startswith("untrained:"):
+        raise ConfigError("export: an untrained policy has no run directory; give out=<file.onnx>")
+    else:
+        ckpt = resolve_checkpoint(str(opts["checkpoint"]))
+        out = run_dir_of(ckpt) / f"{run_config_of(ckpt)['task']}.onnx"
+    if out.exists() and str(opts["overwrite"]).lower() != "true":
+        raise ConfigError(f"export: {out} exists; give overwrite=true to replace it, or another out=<file.onnx>")
+    return out
 
 
 def run_export(args: list[str]) -> int:
@@ -53,10 +72,10 @@ def run_export(args: list[str]) -> int:
     from umv_lab.rl.policy import load_trained
 
     opts, overrides = _parse(args)
+    out = _destination(opts)  # before anything is built: a refused destination costs nothing
     # one CPU world is enough to read the layouts; later overrides win; rsl-rl prints its models: hide them
     with contextlib.redirect_stdout(io.StringIO()):
         cfg, env, actor = load_trained(opts["checkpoint"], ["env.num_envs=1", "sim.device=cpu", *overrides])
-    out = Path(opts["out"]) if opts["out"] else EXPORT_DIR / f"{cfg['task']}.onnx"
     path = export_policy(cfg, env, actor, str(opts["checkpoint"]), out)
     print(f"wrote {path} ({path.stat().st_size / 1024:.0f} KiB)")
     from umv_lab.export.onnx_export import read_metadata

@@ -19,6 +19,8 @@ import numpy as np
 import torch
 from torch import nn
 
+from umv_lab.managers.errors import ConfigError
+
 INPUT_NAME = "obs"
 OUTPUT_NAMES = ("actions", "joint_setpoints")
 OPSET = 18
@@ -110,10 +112,16 @@ class OnnxPolicy:
         import onnxruntime as ort
 
         self.path = Path(path)
+        if not self.path.is_file():
+            raise ConfigError(f"policy '{self.path}' does not exist (give an .onnx file written by umv export)")
         opts = ort.SessionOptions()
         opts.log_severity_level = 3
-        self.session = ort.InferenceSession(str(self.path), opts, providers=["CPUExecutionProvider"])
-        self.metadata = read_metadata(self.path)
+        try:
+            self.session = ort.InferenceSession(str(self.path), opts, providers=["CPUExecutionProvider"])
+            self.metadata = read_metadata(self.path)
+        except Exception as e:  # onnxruntime's and protobuf's own error types
+            first = str(e).strip().splitlines()[0][:200] if str(e).strip() else type(e).__name__
+            raise ConfigError(f"policy '{self.path}' is not an ONNX model that onnxruntime can load: {first}") from None
 
     def run(self, obs: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """``(actions, joint_setpoints)`` for raw observations ``(batch, obs_dim)``."""

@@ -9,7 +9,7 @@ import io
 from pathlib import Path
 from typing import Any
 
-from umv_lab.config.loader import split_options
+from umv_lab.config.loader import positive, split_options
 from umv_lab.managers.errors import ConfigError
 
 OPTIONS: dict[str, str | None] = {
@@ -32,13 +32,8 @@ def parse_play_args(args: list[str]) -> tuple[dict[str, str | None], list[str]]:
     if opts["checkpoint"] and opts["task"]:
         raise ConfigError("task= applies to policy=<file.onnx> only; a checkpoint's task comes from its run")
     for key in ("num_envs", "record_envs"):
-        if not str(opts[key]).isdigit() or int(opts[key]) < 1:
-            raise ConfigError(f"{key} must be a positive integer, got '{opts[key]}'")
-    try:
-        if float(opts["seconds"]) <= 0:
-            raise ValueError
-    except ValueError:
-        raise ConfigError(f"seconds must be a positive number, got '{opts['seconds']}'") from None
+        positive("play", key, opts[key])
+    positive("play", "seconds", opts["seconds"], float)
     if opts["record"]:
         if Path(opts["record"]).suffix not in RECORD_SUFFIXES:
             raise ConfigError(f"record= must end in {' or '.join(RECORD_SUFFIXES)}, got '{opts['record']}'")
