@@ -11,7 +11,7 @@ from pathlib import Path
 import pytest
 import torch
 
-from umv_lab.managers.errors import ConfigError
+from umv_lab.errors import ConfigError
 from umv_lab.rl.checkpoints import UnreadableCheckpointError, load_checkpoint, load_latest_readable
 
 SHIPPED = Path(__file__).resolve().parents[1] / "checkpoints" / "drive_gpu"

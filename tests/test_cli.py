@@ -9,7 +9,7 @@ from pathlib import Path
 import pytest
 
 from umv_lab.config.loader import apply_overrides, compose_task, load_run_config
-from umv_lab.managers.errors import ConfigError
+from umv_lab.errors import ConfigError
 
 ROOT = Path(__file__).resolve().parents[1]
 

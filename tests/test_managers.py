@@ -5,7 +5,7 @@ from __future__ import annotations
 import pytest
 import torch
 
-from umv_lab.managers.errors import ConfigError
+from umv_lab.errors import ConfigError
 from umv_lab.managers.event_manager import EventManager
 from umv_lab.managers.observation_manager import ObservationManager
 from umv_lab.managers.registry import register

@@ -110,7 +110,7 @@ def test_rrd_has_bodies_plots_and_the_time_index(rrd_file):
 
 
 def test_save_recording_picks_the_format_by_suffix(episode_file, tmp_path):
-    from umv_lab.managers.errors import ConfigError
+    from umv_lab.errors import ConfigError
     from umv_lab.replay.cli import save_recording
 
     ep = Episode.load(episode_file)

@@ -20,7 +20,7 @@ import torch
 import yaml
 
 from umv_lab.config.loader import positive
-from umv_lab.managers.errors import ConfigError
+from umv_lab.errors import ConfigError
 
 MODES = ("physics", "env", "ppo", "all")
 OPTIONS = {

@@ -17,7 +17,7 @@ import json
 from pathlib import Path
 
 from umv_lab.config.loader import split_options
-from umv_lab.managers.errors import ConfigError, did_you_mean
+from umv_lab.errors import ConfigError, did_you_mean
 
 DEFAULT_OUT = "docs/robot_check"
 OPTIONS = {

@@ -94,14 +94,14 @@ def main(argv: list[str] | None = None) -> int:
         return 0
     command, args = argv[0], argv[1:]
     if command not in COMMANDS:
-        from umv_lab.managers.errors import did_you_mean
+        from umv_lab.errors import did_you_mean
 
         print(
             f"umv: unknown command '{command}'{did_you_mean(command, list(COMMANDS))}; valid: {', '.join(COMMANDS)}",
             file=sys.stderr,
         )
         return 2
-    from umv_lab.managers.errors import ConfigError
+    from umv_lab.errors import ConfigError
 
     try:
         return COMMANDS[command](args)

@@ -16,7 +16,7 @@ import yaml
 from omegaconf import OmegaConf
 
 from umv_lab.config.paths import CURRICULA_DIR, LOGS_DIR, TASKS_DIR
-from umv_lab.managers.errors import ConfigError, did_you_mean
+from umv_lab.errors import ConfigError, did_you_mean
 from umv_lab.sim.config import SimCfg
 
 GROUPS = ("task", "curriculum", "resume")

@@ -13,7 +13,7 @@ from pathlib import Path
 from typing import Any
 
 from umv_lab.config.loader import parse_cli, positive, split_options
-from umv_lab.managers.errors import ConfigError
+from umv_lab.errors import ConfigError
 
 OPTIONS = ("checkpoint", "num_envs", "seconds", "out", "suite", "repeats", "heights", "gaps", "variants")
 

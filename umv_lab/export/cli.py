@@ -9,7 +9,7 @@ from pathlib import Path
 from typing import Any
 
 from umv_lab.config.loader import split_options
-from umv_lab.managers.errors import ConfigError
+from umv_lab.errors import ConfigError
 
 OPTIONS = {"checkpoint": None, "out": None, "overwrite": "false", "samples": "10000", "tol": "1e-5"}
 

@@ -19,7 +19,7 @@ import numpy as np
 import torch
 from torch import nn
 
-from umv_lab.managers.errors import ConfigError
+from umv_lab.errors import ConfigError
 
 INPUT_NAME = "obs"
 OUTPUT_NAMES = ("actions", "joint_setpoints")

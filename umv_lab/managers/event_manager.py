@@ -6,7 +6,7 @@ from typing import Any
 
 import torch
 
-from umv_lab.managers.errors import ConfigError
+from umv_lab.errors import ConfigError
 from umv_lab.managers.term import Term, format_table, parse_terms
 
 MODES = ("startup", "reset", "interval")

@@ -14,7 +14,7 @@ import typing
 from collections.abc import Callable
 from typing import Any
 
-from umv_lab.managers.errors import ConfigError, did_you_mean
+from umv_lab.errors import ConfigError, did_you_mean
 
 KINDS = ("action", "observation", "reward", "termination", "event", "command", "curriculum")
 _REGISTRY: dict[str, dict[str, Callable]] = {k: {} for k in KINDS}

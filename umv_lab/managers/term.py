@@ -9,7 +9,7 @@ from typing import Any
 
 import torch
 
-from umv_lab.managers.errors import ConfigError, did_you_mean
+from umv_lab.errors import ConfigError, did_you_mean
 from umv_lab.managers.registry import check_params, lookup
 
 

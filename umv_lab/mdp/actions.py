@@ -6,7 +6,7 @@ from typing import Any
 
 import torch
 
-from umv_lab.managers.errors import ConfigError
+from umv_lab.errors import ConfigError
 from umv_lab.managers.registry import register
 from umv_lab.robot import params as robot_params
 

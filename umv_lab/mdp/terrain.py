@@ -28,7 +28,7 @@ from typing import Any
 
 import torch
 
-from umv_lab.managers.errors import ConfigError
+from umv_lab.errors import ConfigError
 from umv_lab.managers.registry import register
 from umv_lab.mdp.events import place_robot  # noqa: F401  (place_robot re-exported)
 from umv_lab.mdp.sampling import uniform

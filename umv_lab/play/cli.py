@@ -10,7 +10,7 @@ from pathlib import Path
 from typing import Any
 
 from umv_lab.config.loader import positive, split_options
-from umv_lab.managers.errors import ConfigError
+from umv_lab.errors import ConfigError
 
 OPTIONS: dict[str, str | None] = {
     "checkpoint": None,

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from umv_lab.managers.errors import ConfigError
+from umv_lab.errors import ConfigError
 from umv_lab.replay.episode import Episode
 
 

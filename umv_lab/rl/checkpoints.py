@@ -10,7 +10,7 @@ from typing import Any
 
 import torch
 
-from umv_lab.managers.errors import ConfigError
+from umv_lab.errors import ConfigError
 
 _MODEL = re.compile(r"model_(\d+)\.pt$")
 

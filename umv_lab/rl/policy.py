@@ -9,7 +9,7 @@ import torch
 import yaml
 
 from umv_lab.config.loader import apply_overrides
-from umv_lab.managers.errors import ConfigError
+from umv_lab.errors import ConfigError
 from umv_lab.rl.checkpoints import load_checkpoint, resolve_checkpoint, restore_runner, run_dir_of
 
 

@@ -10,7 +10,7 @@ from collections.abc import Iterator
 
 import torch
 
-from umv_lab.managers.errors import ConfigError
+from umv_lab.errors import ConfigError
 
 _configured = False
 

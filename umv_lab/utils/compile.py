@@ -14,7 +14,7 @@ from typing import Any
 
 import torch
 
-from umv_lab.managers.errors import ConfigError
+from umv_lab.errors import ConfigError
 
 CHOICES = ("auto", True, False)
 
