@@ -12,26 +12,13 @@ import sys
 
 import torch
 
-from umv_lab.capability.jumps import AIRBORNE, STANDING, JumpRig
+from umv_lab.capability.jumps import AIRBORNE, STANDING, JumpRig, held_push
 
 
 def main(device: str = "cpu") -> None:
     setpoints = torch.tensor([1.4, 1.8, 2.2, 2.8, 3.5, 4.2, 5.0])
     rig = JumpRig(len(setpoints), device, log=False)
-    names = [n for n, _, _ in STANDING.phases]
-    profile = torch.zeros(len(setpoints), STANDING.profile_dim, device=rig.dev)
-
-    def encode(name: str, value: torch.Tensor | float) -> torch.Tensor | float:
-        lo, hi = next((lo, hi) for n, lo, hi in STANDING.phases if n == name)
-        return 2.0 * (value - lo) / (hi - lo) - 1.0
-
-    profile[:, names.index("start")] = -1.0
-    profile[:, names.index("push_neck")] = encode("push_neck", setpoints).to(rig.dev)
-    profile[:, names.index("push_seconds")] = 1.0
-    profile[:, names.index("tuck_neck")] = encode("tuck_neck", 1.5)  # the tuck holds the neck up
-    profile[:, names.index("tuck_seconds")] = 1.0
-    profile[:, names.index("land_neck")] = encode("land_neck", 1.5)
-    ro = rig.rollout(profile.clamp(-1.0, 1.0), STANDING)
+    ro = rig.rollout(held_push(setpoints).to(rig.dev), STANDING)
     air = ro.clearance > AIRBORNE
     lift = air.float().argmax(0)
     print("push setpoint [rad]  lift-off CoM [m]  vz [m/s]  pitch momentum [N m s]")

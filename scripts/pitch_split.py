@@ -12,7 +12,7 @@ import sys
 
 import torch
 
-from umv_lab.capability.jumps import AIRBORNE, STANDING, JumpRig
+from umv_lab.capability.jumps import AIRBORNE, STANDING, JumpRig, held_push
 
 BODIES = ("bike", "fork", "front_wheel", "rear_wheel", "neck", "head")
 
@@ -21,17 +21,6 @@ def main(setpoint: float = 3.5) -> None:
     rig = JumpRig(1, "cpu", log=False)
     sim, robot = rig.sim, rig.sim.robot
     index = [robot.body_index(b) for b in BODIES]
-    names = [n for n, _, _ in STANDING.phases]
-
-    def encode(name: str, value: float) -> float:
-        lo, hi = next((lo, hi) for n, lo, hi in STANDING.phases if n == name)
-        return 2.0 * (value - lo) / (hi - lo) - 1.0
-
-    profile = torch.zeros(1, STANDING.profile_dim)
-    for name, value in (("start", -1.0), ("push_seconds", 1.0), ("tuck_seconds", 1.0)):
-        profile[0, names.index(name)] = value
-    for name, value in (("push_neck", setpoint), ("tuck_neck", 1.5), ("land_neck", 1.5)):
-        profile[0, names.index(name)] = encode(name, value)
     rows = []
     step = sim.step
 
@@ -43,7 +32,7 @@ def main(setpoint: float = 3.5) -> None:
         rows.append((shares[index].clone(), float(shares.sum()), com_x, head_x, float(robot.root_ang_vel_b[0, 1])))
 
     sim.step = step_and_record
-    rollout = rig.rollout(profile.clamp(-1.0, 1.0), STANDING)
+    rollout = rig.rollout(held_push(torch.tensor([setpoint])), STANDING)
     lift = int((rollout.clearance[:, 0] > AIRBORNE).float().argmax())
     print(f"push setpoint {setpoint} rad, lift-off at {float(rollout.time[lift]):.2f} s")
     print("t [s] " + " ".join(f"{b:>11}" for b in BODIES) + "   total  CoM x  head x  bike pitch rate")

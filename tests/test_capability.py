@@ -107,12 +107,6 @@ def test_published_design_study_data_loads():
     assert any(d.alpha == 1.0 for d in plan) and any(d.alpha == params.FIN_GEAR for d in plan)
 
 
-def _pitch(robot) -> torch.Tensor:
-    """Bike pitch (nose-down positive) of every world from its projected gravity."""
-    g = robot.projected_gravity
-    return torch.atan2(g[:, 0], -g[:, 2])
-
-
 def test_in_flight_the_angular_momentum_is_kept_and_the_rear_wheel_pitches_the_bike(rig):
     """Swinging the neck in the air turns the bike but keeps the bodies' angular momentum (the check's
     lift-off figure is the flight's); spinning the rear wheel up forward turns the bike nose-up.
@@ -120,7 +114,7 @@ def test_in_flight_the_angular_momentum_is_kept_and_the_rear_wheel_pitches_the_b
     While a joint moves, the motors' reflected rotor inertia (joint armature, which belongs to no body)
     holds a little momentum, ~0.02 N m s per rad/s of neck speed: the bodies' sum returns to its start
     once the neck is at rest again."""
-    from umv_lab.capability.jumps import STANDING
+    from umv_lab.capability.jumps import STANDING, bike_pitch
 
     sim, r, act = rig.sim, rig.sim.robot, rig.sim.actuator
     rig.place(STANDING)
@@ -138,7 +132,7 @@ def test_in_flight_the_angular_momentum_is_kept_and_the_rear_wheel_pitches_the_b
         sim.step()
         now = sim.whole_body.angular_momentum(r.body_q, r.body_qd)[:, 1]
         during = torch.maximum(during, (now - start).abs())
-    pitch, neck_speed = _pitch(r), r.joint_vel[:, r.joint_index("q_n")]
+    pitch, neck_speed = bike_pitch(r), r.joint_vel[:, r.joint_index("q_n")]
     assert float(r.joint_pos[0, r.joint_index("q_n")]) > 1.8 and float(neck_speed.abs().max()) < 1.0, "swung, at rest"
     assert float(pitch[0].abs()) > 0.3, "the swing turned the bike"
     assert float((now - start).abs().max()) < 0.02, f"angular momentum {now.tolist()} after, {start.tolist()} before"

@@ -96,6 +96,15 @@ TABLE_1M = Scenario(
 SCENARIOS = {s.name: s for s in (STANDING, TABLE_1M, CLEARANCE)}
 
 
+def _bounds(name: str, lo: float, hi: float, scenario: Scenario) -> tuple[float, float]:
+    """Physical range of a profile entry: "start" and "speed" take the scenario's own ranges."""
+    if name == "start":
+        return scenario.start_window
+    if name == "speed":
+        return scenario.start_speed, max(scenario.top_speed, scenario.start_speed)
+    return lo, hi
+
+
 def decode(profiles: torch.Tensor, scenario: Scenario) -> dict[str, torch.Tensor]:
     """Physical values ``(N,)`` of each profile entry, from ``profiles (N, scenario.profile_dim)``."""
     if profiles.shape[-1] != scenario.profile_dim:
@@ -105,12 +114,15 @@ def decode(profiles: torch.Tensor, scenario: Scenario) -> dict[str, torch.Tensor
         )
     out = {}
     for i, (name, lo, hi) in enumerate(scenario.phases):
-        if name == "start":
-            lo, hi = scenario.start_window
-        elif name == "speed":
-            lo, hi = scenario.start_speed, max(scenario.top_speed, scenario.start_speed)
+        lo, hi = _bounds(name, lo, hi, scenario)
         out[name] = lo + (profiles[:, i] + 1.0) * 0.5 * (hi - lo)
     return out
+
+
+def encode(name: str, value: torch.Tensor | float, scenario: Scenario) -> torch.Tensor | float:
+    """The profile entry (in [-1, 1] when ``value`` lies in its range) of a physical ``value``; ``decode``'s inverse."""
+    lo, hi = next(_bounds(n, lo, hi, scenario) for n, lo, hi in scenario.phases if n == name)
+    return 2.0 * (value - lo) / (hi - lo) - 1.0
 
 
 def widen(profile: torch.Tensor, scenario: Scenario) -> torch.Tensor:
@@ -118,6 +130,7 @@ def widen(profile: torch.Tensor, scenario: Scenario) -> torch.Tensor:
     base = len(PHASES)
     if profile.shape[-1] == scenario.profile_dim or profile.shape[-1] < base:
         return profile
+    batch = profile.shape[:-1]
     parts = [profile[..., :base]]
     if scenario.wheel_phases:
         if profile.shape[-1] >= base + len(WHEEL_PHASES):
@@ -125,13 +138,30 @@ def widen(profile: torch.Tensor, scenario: Scenario) -> torch.Tensor:
         else:
             no_extras = replace(scenario, wheel_phases=False, pitch_feedback=False)
             speed = decode(profile[..., :base].reshape(-1, base), no_extras)["speed"]
-            lo, hi = WHEEL_SPEED
-            held = (2.0 * (speed - lo) / (hi - lo) - 1.0).reshape(*profile.shape[:-1], 1)
-            parts.append(held.expand(*profile.shape[:-1], len(WHEEL_PHASES)))
+            held = encode(WHEEL_PHASES[0][0], speed, scenario).reshape(*batch, 1)
+            parts.append(held.expand(*batch, len(WHEEL_PHASES)))
     if scenario.pitch_feedback:
-        zero = torch.tensor([2.0 * (0.0 - lo) / (hi - lo) - 1.0 for _, lo, hi in FEEDBACK_PHASES])
-        parts.append(zero.to(profile).expand(*profile.shape[:-1], len(FEEDBACK_PHASES)))
+        zero = torch.tensor([encode(name, 0.0, scenario) for name, _, _ in FEEDBACK_PHASES])
+        parts.append(zero.to(profile).expand(*batch, len(FEEDBACK_PHASES)))
     return torch.cat(parts, dim=-1)
+
+
+def held_push(setpoints: torch.Tensor, scenario: Scenario = STANDING) -> torch.Tensor:
+    """Profiles ``(len(setpoints), dim)``: push at once to each neck setpoint [rad] and hold the neck up (no tuck)."""
+    profile = torch.zeros(len(setpoints), scenario.profile_dim)
+    names = [n for n, _, _ in scenario.phases]
+    for name, value in (("start", -1.0), ("push_seconds", 1.0), ("tuck_seconds", 1.0)):
+        profile[:, names.index(name)] = value
+    profile[:, names.index("push_neck")] = encode("push_neck", setpoints.float(), scenario)
+    for name in ("tuck_neck", "land_neck"):
+        profile[:, names.index(name)] = encode(name, 1.5, scenario)
+    return profile.clamp(-1.0, 1.0)
+
+
+def bike_pitch(robot) -> torch.Tensor:
+    """Bike pitch ``(N,)`` [rad] from its projected gravity, nose-down positive."""
+    grav = robot.projected_gravity
+    return torch.atan2(grav[:, 0], -grav[:, 2])
 
 
 @dataclass
@@ -224,8 +254,7 @@ class JumpRig:
                     wheel = torch.where(now, p[f"{name}_wheel"] / robot_params.UMV.wheel_radius, wheel)
             vel[:, self._col["q_w"]] = wheel
             if scenario.pitch_feedback:
-                grav, rate = r.projected_gravity, r.root_ang_vel_b[:, 1]
-                pitch = torch.atan2(grav[:, 0], -grav[:, 2])  # nose-down positive
+                pitch, rate = bike_pitch(r), r.root_ang_vel_b[:, 1]
                 air = phase[1].float()
                 neck = neck + air * (p["neck_pitch_gain"] * pitch + p["neck_rate_gain"] * rate)
                 offset = offset + air * (p["head_pitch_gain"] * pitch + p["head_rate_gain"] * rate)

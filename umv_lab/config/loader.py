@@ -129,22 +129,12 @@ def _walk(cfg: dict[str, Any], key: str, create: bool) -> tuple[dict[str, Any], 
     return node, parts[-1]
 
 
-# settings that must be a positive number whatever the task says
-POSITIVE = (
-    "env.num_envs",
-    "env.episode_length_s",
-    "agent.max_iterations",
-    "agent.num_steps_per_env",
-    "agent.save_interval",
-)
-
-
-# settings that are counts: an override must give an integer (other numbers may be written either way)
+# counts that must be positive whatever the task says
+POSITIVE_COUNTS = ("env.num_envs", "agent.max_iterations", "agent.num_steps_per_env", "agent.save_interval")
+POSITIVE = (*POSITIVE_COUNTS, "env.episode_length_s")
+# counts: an override must give an integer (other numbers may be written either way)
 INTEGER = (
-    "env.num_envs",
-    "agent.max_iterations",
-    "agent.num_steps_per_env",
-    "agent.save_interval",
+    *POSITIVE_COUNTS,
     "agent.seed",
     "sim.decimation",
     "sim.num_obstacles",

@@ -45,8 +45,10 @@ def _parse(args: list[str]) -> tuple[dict[str, str | None], list[str]]:
         rest.remove(positional[0])
     if not opts["checkpoint"]:
         raise ConfigError("missing checkpoint: umv export <run dir | model_<it>.pt> [out=<file.onnx>]")
-    if str(opts["overwrite"]).lower() not in ("true", "false"):
+    flag = str(opts["overwrite"]).lower()
+    if flag not in ("true", "false"):
         raise ConfigError(f"export: overwrite must be true or false, got '{opts['overwrite']}'")
+    opts["overwrite"] = flag == "true"
     return opts, rest
 
 
@@ -62,7 +64,7 @@ def _destination(opts: dict[str, str | None]) -> Path:
     else:
         ckpt = resolve_checkpoint(str(opts["checkpoint"]))
         out = run_dir_of(ckpt) / f"{run_config_of(ckpt)['task']}.onnx"
-    if out.exists() and str(opts["overwrite"]).lower() != "true":
+    if out.exists() and not opts["overwrite"]:
         raise ConfigError(f"export: {out} exists; give overwrite=true to replace it, or another out=<file.onnx>")
     return out
 

@@ -19,7 +19,7 @@ import numpy as np
 import torch
 from torch import nn
 
-from umv_lab.errors import ConfigError
+from umv_lab.errors import ConfigError, first_line
 
 INPUT_NAME = "obs"
 OUTPUT_NAMES = ("actions", "joint_setpoints")
@@ -120,8 +120,9 @@ class OnnxPolicy:
             self.session = ort.InferenceSession(str(self.path), opts, providers=["CPUExecutionProvider"])
             self.metadata = read_metadata(self.path)
         except Exception as e:  # onnxruntime's and protobuf's own error types
-            first = str(e).strip().splitlines()[0][:200] if str(e).strip() else type(e).__name__
-            raise ConfigError(f"policy '{self.path}' is not an ONNX model that onnxruntime can load: {first}") from None
+            raise ConfigError(
+                f"policy '{self.path}' is not an ONNX model that onnxruntime can load: {first_line(e)[:200]}"
+            ) from None
 
     def run(self, obs: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """``(actions, joint_setpoints)`` for raw observations ``(batch, obs_dim)``."""

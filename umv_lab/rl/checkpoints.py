@@ -10,7 +10,7 @@ from typing import Any
 
 import torch
 
-from umv_lab.errors import ConfigError
+from umv_lab.errors import ConfigError, first_line
 
 _MODEL = re.compile(r"model_(\d+)\.pt$")
 
@@ -53,15 +53,13 @@ def load_checkpoint(path: Path, map_location: str | None = "cpu") -> dict[str, A
     try:
         loaded = torch.load(path, weights_only=True, map_location=map_location)
     except pickle.UnpicklingError as e:
-        first = str(e).strip().splitlines()[0] if str(e).strip() else type(e).__name__
         raise ConfigError(
             f"checkpoint '{path}' holds more than tensors and plain data, refused (unpickling it could run "
-            f"code): {first}"
+            f"code): {first_line(e)}"
         ) from None
     except (RuntimeError, EOFError, OSError, zipfile.BadZipFile, ValueError) as e:
-        first = str(e).strip().splitlines()[0] if str(e).strip() else type(e).__name__
         raise UnreadableCheckpointError(
-            f"checkpoint '{path}' cannot be read (truncated, or not a torch file?): {first}"
+            f"checkpoint '{path}' cannot be read (truncated, or not a torch file?): {first_line(e)}"
         ) from None
     keys = ("actor_state_dict", "critic_state_dict", "optimizer_state_dict", "iter")
     if not isinstance(loaded, dict) or any(k not in loaded for k in keys):

@@ -41,10 +41,14 @@ class WholeBody:
         m = self.mass.unsqueeze(-1)
         return (m * body_qd[..., :3]).sum(1) / m.sum(1)
 
+    def body_inertia(self, body_q: torch.Tensor) -> torch.Tensor:
+        """Each body's inertia about its own CoM ``(N, B, 3, 3)`` in world axes [kg m^2]."""
+        rot = _rotation_matrix(body_q[..., 3:7])
+        return rot @ self.inertia_local @ rot.transpose(-1, -2)
+
     def inertia(self, body_q: torch.Tensor) -> torch.Tensor:
         """Whole-robot inertia about its CoM ``(N, 3, 3)`` in world axes [kg m^2]."""
-        rot = _rotation_matrix(body_q[..., 3:7])
-        own = rot @ self.inertia_local @ rot.transpose(-1, -2)
+        own = self.body_inertia(body_q)
         d = self.body_com(body_q) - self.com(body_q).unsqueeze(1)
         eye = torch.eye(3, device=d.device, dtype=d.dtype)
         shift = (d * d).sum(-1)[..., None, None] * eye - d.unsqueeze(-1) * d.unsqueeze(-2)
@@ -56,9 +60,7 @@ class WholeBody:
         A share is the body's spin (its inertia times its angular velocity, ``body_qd[..., 3:6]``) plus
         the moment of its CoM's momentum relative to the whole-body CoM.
         """
-        rot = _rotation_matrix(body_q[..., 3:7])
-        own = rot @ self.inertia_local @ rot.transpose(-1, -2)
-        spin = (own @ body_qd[..., 3:6].unsqueeze(-1)).squeeze(-1)
+        spin = (self.body_inertia(body_q) @ body_qd[..., 3:6].unsqueeze(-1)).squeeze(-1)
         d = self.body_com(body_q) - self.com(body_q).unsqueeze(1)
         v = body_qd[..., :3] - self.com_velocity(body_qd).unsqueeze(1)
         return spin + self.mass.unsqueeze(-1) * torch.cross(d, v, dim=-1)
