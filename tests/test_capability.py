@@ -158,6 +158,7 @@ def test_a_somersault_onto_the_table_is_not_a_jump_onto_it():
         com_vx=zeros,
         clearance=bottom.min(-1).values,
         upright=upright,
+        pitch=zeros,
         pitch_momentum=zeros,
         electrical_power=zeros,
         mechanical_power=zeros,
@@ -187,3 +188,35 @@ def test_an_earlier_profile_widens_to_the_rolling_scenario_unchanged():
         assert values[gain] == pytest.approx(torch.zeros(3), abs=1e-6)
     with pytest.raises(ValueError, match="entries"):
         decode(old, TABLE_1M)
+
+
+def test_a_wheel_pop_pitches_the_bike_up_starts_the_push_and_leaves_less_pitch_momentum(rig):
+    """Spinning the rear wheel up before the push wheelies the bike; the push starts once it is pitched
+    up by ``pop_pitch`` and, the CoM now over the rear tyre, leaves far less nose-down momentum at
+    lift-off than the same push from level (the hardware pitches up just before take-off)."""
+    from dataclasses import replace
+
+    from umv_lab.capability.jumps import AIRBORNE, TABLE_1M, encode
+
+    flat = replace(TABLE_1M, table_height=0.0, seconds=1.4)
+    names = [n for n, _, _ in flat.phases]
+    held = {"start": 1.0, "speed": 1.3, "push_neck": 3.5, "push_seconds": 0.5, "tuck_neck": 1.5, "land_neck": 1.5}
+    held.update({f"{p}_wheel": 1.3 for p in ("push", "tuck", "land")})
+    pops = ({"pop_seconds": 0.0, "pop_pitch": 1.2}, {"pop_seconds": 0.8, "pop_wheel": 9.0, "pop_pitch": 0.35})
+    profiles = torch.zeros(2, flat.profile_dim)
+    for k, pop in enumerate(pops):
+        values = {"pop_neck": -0.5, "pop_wheel": 1.3, **held, **pop}
+        for name in names:
+            profiles[k, names.index(name)] = encode(name, values.get(name, 0.0), flat)
+    ro = rig.rollout(profiles, flat)
+    pushed = ro.extra["pushed_at"]
+    assert float(pushed[0]) == pytest.approx(1.0, abs=0.03), "no pop: the push starts on time"
+    assert float(pushed[1]) < 0.9, "the wheelie reached the trigger pitch before the start"
+    at = int(torch.searchsorted(ro.time, pushed[1]))
+    assert float(ro.pitch[at, 1]) < -0.3, "nose-up when the push began"
+    air = (ro.clearance > AIRBORNE) & (ro.time.view(-1, 1) > pushed.view(1, -1))
+    assert bool(air.any(0).all()), "both pushes leave the ground"
+    lift = air.float().argmax(0)
+    momentum = ro.pitch_momentum[lift, torch.arange(2)]
+    assert float(momentum[0]) > 10.0, f"a push from level turns the robot nose-down ({momentum.tolist()})"
+    assert float(momentum[1]) < 0.6 * float(momentum[0]), f"the pop leaves less ({momentum.tolist()})"

@@ -23,8 +23,8 @@ def best_jump(
 ) -> tuple[torch.Tensor, Rollout, dict]:
     """Search the scenario's profiles with every world of ``rig``; the best profile, its rollout and figures.
 
-    ``init (scenario.profile_dim,)`` starts the search from a profile (narrower, std 0.3); with ``iterations``
-    0 that profile is only rolled out.
+    ``init (scenario.profile_dim,)`` starts the search from a profile (narrower, std 0.3), as ``run_check``
+    does from an earlier check's or the scenario's seed; with ``iterations`` 0 that profile is only rolled out.
     """
 
     def evaluate(p: torch.Tensor) -> torch.Tensor:
@@ -92,7 +92,7 @@ def run_check(
     for name in scenarios:
         scenario = SCENARIOS[name]
         start = starts.get(name)
-        start = None if start is None else widen(start, scenario)
+        start = scenario.seed_profile() if start is None else widen(start, scenario)
         profile, ro, figures = best_jump(rig, scenario, iterations, seed, init=start)
         report[name] = figures
         traces[name] = _trace(ro, figures)

@@ -24,8 +24,8 @@ OPTIONS = {
     "check": {
         "init": "",
         "sim.device": "cpu",
-        "population": "128",
-        "iterations": "25",
+        "population": "256",  # 128 x 25 got the rolling jump's front tyre over the table, not the rear
+        "iterations": "30",
         "scenarios": "standing,table",
         "seed": "0",
         "out": DEFAULT_OUT,

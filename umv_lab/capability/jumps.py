@@ -52,6 +52,18 @@ FEEDBACK_PHASES = (
     ("head_pitch_gain", -3.0, 3.0),
     ("head_rate_gain", -0.4, 0.4),
 )
+# A pop before the push (rolling scenarios): for up to ``pop_seconds`` before the start the neck, head and
+# rear wheel take their own setpoints, and the push starts early once the bike has pitched up by
+# ``pop_pitch`` (a wheelie grows like a falling pendulum: timed open loop, it is all or nothing). The
+# hardware "pitches upward immediately before takeoff" [P]: a bike pitched up puts the CoM over the rear
+# tyre, which then takes the push without turning the robot over (``scripts/pop_probe.py``).
+POP_PHASES = (
+    ("pop_seconds", 0.0, 1.6),
+    ("pop_pitch", 0.1, 1.2),  # rad nose-up: the push starts as soon as the bike is pitched up this far
+    ("pop_neck", FOLDED, 1.5),
+    ("pop_head", -0.8, 0.8),
+    ("pop_wheel", *WHEEL_SPEED),
+)
 
 
 @dataclass(frozen=True)
@@ -68,11 +80,23 @@ class Scenario:
     table_depth: float = 1.6  # m
     wheel_phases: bool = False  # the profile sets the rear wheel's speed in each phase
     pitch_feedback: bool = False  # the profile's air phases feed the bike's pitch back to neck and head
+    pop_phase: bool = False  # the profile sets neck, head and wheel for a while before the push
+    seed: tuple[tuple[str, float], ...] = ()  # (entry, physical value): where the search starts (else the middle)
 
     @property
     def phases(self) -> tuple[tuple[str, float, float], ...]:
         """(name, low, high) of each entry of this scenario's profiles."""
-        return PHASES + (WHEEL_PHASES if self.wheel_phases else ()) + (FEEDBACK_PHASES if self.pitch_feedback else ())
+        return sum((block for block, on in self._blocks() if on), PHASES)
+
+    def _blocks(self) -> tuple[tuple[tuple, bool], ...]:
+        return ((WHEEL_PHASES, self.wheel_phases), (FEEDBACK_PHASES, self.pitch_feedback), (POP_PHASES, self.pop_phase))
+
+    def seed_profile(self) -> torch.Tensor | None:
+        """The profile ``(profile_dim,)`` the search starts from: ``seed``'s values, every other entry idle."""
+        if not self.seed:
+            return None
+        values = {**IDLE, **dict(self.seed)}
+        return torch.tensor([float(encode(n, values.get(n, 0.0), self)) for n, _, _ in self.phases]).clamp(-1.0, 1.0)
 
     @property
     def profile_dim(self) -> int:
@@ -85,13 +109,35 @@ LEVEL_TILT = math.radians(20.0)  # the "clearance" scenario: how high both tyres
 CLEARANCE = Scenario("clearance", seconds=1.4, start_window=(0.0, 0.2))
 TABLE_1M = Scenario(
     "table",
-    seconds=2.6,
-    start_window=(0.0, 1.0),
+    seconds=3.2,
+    start_window=(0.0, 1.6),
+    table_distance=2.0,  # m: room for a pop (the hardware starts its push ~0.85 s before the table [D])
     start_speed=1.3,
     top_speed=2.5,
     table_height=1.0,
     wheel_phases=True,
     pitch_feedback=True,
+    pop_phase=True,
+    # The hardware's way onto a table [P: it "approaches closely, pitches upward immediately before
+    # takeoff, and pitches downward just before touchdown"]: spin the rear wheel up into a wheelie from
+    # about 1.1 m before the face, push once the bike is pitched up ~17 deg, hold the neck up in the air.
+    # A search from the middle of the ranges finds only somersaults onto the table (2-core CPU, 256 x 30).
+    seed=(
+        ("start", 1.6),
+        ("speed", 1.3),
+        ("push_neck", 3.5),
+        ("push_seconds", 0.3),
+        ("tuck_neck", 1.5),
+        ("tuck_seconds", 0.6),
+        ("land_neck", 0.5),
+        ("push_wheel", 1.3),
+        ("tuck_wheel", 1.3),
+        ("land_wheel", 1.3),
+        ("pop_seconds", 1.1),
+        ("pop_neck", FOLDED),
+        ("pop_wheel", 9.0),
+        ("pop_pitch", 0.3),
+    ),
 )
 SCENARIOS = {s.name: s for s in (STANDING, TABLE_1M, CLEARANCE)}
 
@@ -125,24 +171,29 @@ def encode(name: str, value: torch.Tensor | float, scenario: Scenario) -> torch.
     return 2.0 * (value - lo) / (hi - lo) - 1.0
 
 
+IDLE = {"pop_seconds": 0.0, "pop_neck": FOLDED, "pop_pitch": 1.2}  # the value of an entry that changes nothing (else 0)
+
+
 def widen(profile: torch.Tensor, scenario: Scenario) -> torch.Tensor:
-    """An earlier, shorter profile as one of ``scenario``: added wheel phases keep the approach speed, gains 0."""
+    """An earlier, shorter profile as one of ``scenario``: each block it lacks is appended doing nothing new
+    (the wheel phases keep the approach speed, feedback gains 0, no pop)."""
     base = len(PHASES)
     if profile.shape[-1] == scenario.profile_dim or profile.shape[-1] < base:
         return profile
     batch = profile.shape[:-1]
-    parts = [profile[..., :base]]
-    if scenario.wheel_phases:
-        if profile.shape[-1] >= base + len(WHEEL_PHASES):
-            parts.append(profile[..., base : base + len(WHEEL_PHASES)])
-        else:
-            no_extras = replace(scenario, wheel_phases=False, pitch_feedback=False)
-            speed = decode(profile[..., :base].reshape(-1, base), no_extras)["speed"]
-            held = encode(WHEEL_PHASES[0][0], speed, scenario).reshape(*batch, 1)
-            parts.append(held.expand(*batch, len(WHEEL_PHASES)))
-    if scenario.pitch_feedback:
-        zero = torch.tensor([encode(name, 0.0, scenario) for name, _, _ in FEEDBACK_PHASES])
-        parts.append(zero.to(profile).expand(*batch, len(FEEDBACK_PHASES)))
+    plain = replace(scenario, wheel_phases=False, pitch_feedback=False, pop_phase=False)
+    speed = decode(profile[..., :base].reshape(-1, base), plain)["speed"].reshape(*batch, 1)
+    parts, at = [profile[..., :base]], base
+    for block, on in scenario._blocks():
+        if not on:
+            continue
+        if profile.shape[-1] >= at + len(block):
+            parts.append(profile[..., at : at + len(block)])
+            at += len(block)
+            continue
+        for name, _, _ in block:
+            value = speed if name.endswith("_wheel") else torch.full_like(speed, IDLE.get(name, 0.0))
+            parts.append(encode(name, value, scenario))
     return torch.cat(parts, dim=-1)
 
 
@@ -174,6 +225,7 @@ class Rollout:
     com_vx: torch.Tensor  # forward
     clearance: torch.Tensor  # lowest tyre point above the ground [m]
     upright: torch.Tensor  # bike z axis, world z component
+    pitch: torch.Tensor  # bike pitch [rad], nose-down positive
     pitch_momentum: torch.Tensor  # whole-body angular momentum about y [N m s], nose-down positive
     electrical_power: torch.Tensor  # W, peak over the policy step
     mechanical_power: torch.Tensor  # W
@@ -235,18 +287,28 @@ class JumpRig:
         face = self.place(scenario)
         steps = round(scenario.seconds / sim.step_dt)
         p = decode(profiles, scenario)
-        tuck_at = p["start"] + p["push_seconds"]
-        land_at = tuck_at + p["tuck_seconds"]
+        pushed_at = torch.full_like(p["start"], math.inf)  # s: when each world's push started
         pos = torch.zeros(self.num_envs, len(act.joint_names), device=self.dev)
         vel = torch.zeros_like(pos)
         approach = p["speed"] / robot_params.UMV.wheel_radius
         series: dict[str, list[torch.Tensor]] = {name: [] for name in Rollout.__dataclass_fields__}
         for s in range(steps):
             t = s * sim.step_dt
-            phase = [t >= p["start"], t >= tuck_at, t >= land_at]
+            pitch = bike_pitch(r)
+            trigger = torch.full_like(pushed_at, t) >= p["start"]
+            if scenario.pop_phase:
+                popping = torch.isinf(pushed_at) & (t >= p["start"] - p["pop_seconds"])
+                trigger |= popping & (pitch <= -p["pop_pitch"])
+            pushed_at = torch.where(torch.isinf(pushed_at) & trigger, torch.full_like(pushed_at, t), pushed_at)
+            tuck_at = pushed_at + p["push_seconds"]
+            phase = [t >= pushed_at, t >= tuck_at, t >= tuck_at + p["tuck_seconds"]]
             neck = torch.full_like(tuck_at, FOLDED)
             offset = torch.zeros_like(tuck_at)
             wheel = approach
+            if scenario.pop_phase:
+                neck = torch.where(popping, p["pop_neck"], neck)
+                offset = torch.where(popping, p["pop_head"], offset)
+                wheel = torch.where(popping, p["pop_wheel"] / robot_params.UMV.wheel_radius, wheel)
             for now, name in zip(phase, ("push", "tuck", "land")):
                 neck = torch.where(now, p[f"{name}_neck"], neck)
                 offset = torch.where(now, p[f"{name}_head"], offset)
@@ -254,7 +316,7 @@ class JumpRig:
                     wheel = torch.where(now, p[f"{name}_wheel"] / robot_params.UMV.wheel_radius, wheel)
             vel[:, self._col["q_w"]] = wheel
             if scenario.pitch_feedback:
-                pitch, rate = bike_pitch(r), r.root_ang_vel_b[:, 1]
+                rate = r.root_ang_vel_b[:, 1]
                 air = phase[1].float()
                 neck = neck + air * (p["neck_pitch_gain"] * pitch + p["neck_rate_gain"] * rate)
                 offset = offset + air * (p["head_pitch_gain"] * pitch + p["head_rate_gain"] * rate)
@@ -272,6 +334,7 @@ class JumpRig:
             series["wheel_x"].append(wheels[..., 0])
             series["clearance"].append(bottom.min(1).values)
             series["upright"].append(-r.projected_gravity[:, 2])
+            series["pitch"].append(bike_pitch(r))
             series["pitch_momentum"].append(sim.whole_body.angular_momentum(r.body_q, r.body_qd)[:, 1])
             series["electrical_power"].append(act.peak_power.clone())
             series["mechanical_power"].append(act.mechanical_power.clone())
@@ -280,7 +343,7 @@ class JumpRig:
             series["head"].append(r.joint_pos[:, self._jh].clone())
         data = {name: torch.stack(v) for name, v in series.items() if v}
         time = torch.arange(1, steps + 1, device=self.dev) * sim.step_dt
-        return Rollout(time=time, table_face=face, extra=p, **data)
+        return Rollout(time=time, table_face=face, extra={**p, "pushed_at": pushed_at}, **data)
 
 
 def standing_scores(ro: Rollout) -> torch.Tensor:
@@ -323,13 +386,13 @@ def table_success(ro: Rollout, table_height: float) -> torch.Tensor:
 
 
 def table_scores(ro: Rollout, table_height: float) -> torch.Tensor:
-    """Clearing the face with both tyres first (the lower crossing height), then landing on the top upright.
+    """Clearing the face with both tyres first (their mean crossing height), then landing on the top upright.
 
     The landing terms (tyres near the top past the face, uprightness at the end) count in proportion to
     the clearance, so staying on the ground upright scores nothing; a bike that turns over on the way
     (a flip onto the table) keeps a tenth of the score; success adds 2.
     """
-    cleared = (tyre_crossing_heights(ro) / table_height).clamp(max=1.0).min(1).values
+    cleared = (tyre_crossing_heights(ro) / table_height).clamp(max=1.0).mean(1)
     near = 1.0 - (ro.wheel_bottom[-1] - table_height).abs().clamp(max=table_height) / table_height  # (N, 2)
     past = (ro.wheel_x[-1] > ro.table_face).float()
     landing = (near * past).mean(1) + ro.upright[-1].clamp(min=0.0)
