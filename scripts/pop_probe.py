@@ -15,7 +15,7 @@ from dataclasses import replace
 
 import torch
 
-from umv_lab.capability.jumps import AIRBORNE, TABLE_1M, JumpRig, encode
+from umv_lab.capability.jumps import AIRBORNE, TABLE_1M, JumpRig
 
 FLAT = replace(TABLE_1M, name="rolling", table_height=0.0, seconds=1.6)
 START = 0.7  # s: the push starts here
@@ -24,33 +24,14 @@ POPS = [(0.0, 1.3, 1.2)] + [(0.6, wheel, pitch) for wheel in (7.0, 9.0, 11.0) fo
 
 
 def profiles() -> torch.Tensor:
-    """One table-scenario profile per pop, the push held up (no tuck)."""
-    names = [n for n, _, _ in FLAT.phases]
-    out = torch.zeros(len(POPS), FLAT.profile_dim)
-    fixed = {
-        "start": START,
-        "speed": 1.3,
-        "push_neck": 3.5,
-        "push_seconds": 0.5,
-        "push_head": 0.0,
-        "tuck_neck": 1.5,
-        "tuck_seconds": 0.6,
-        "tuck_head": 0.0,
-        "land_neck": 1.5,
-        "land_head": 0.0,
-        "push_wheel": 1.3,
-        "tuck_wheel": 1.3,
-        "land_wheel": 1.3,
-        "neck_pitch_gain": 0.0,
-        "neck_rate_gain": 0.0,
-        "head_pitch_gain": 0.0,
-        "head_rate_gain": 0.0,
-    }
-    for k, (sec, wheel, pitch) in enumerate(POPS):
-        values = {**fixed, "pop_seconds": sec, "pop_wheel": wheel, "pop_neck": -0.5, "pop_pitch": pitch}
-        for name, v in values.items():
-            out[k, names.index(name)] = encode(name, v, FLAT)
-    return out
+    """One table-scenario profile per pop, the push held up (no tuck); unnamed entries idle or 0."""
+    held = {"start": START, "speed": 1.3, "push_neck": 3.5, "push_seconds": 0.5, "tuck_neck": 1.5}
+    held.update({"tuck_seconds": 0.6, "land_neck": 1.5, "push_wheel": 1.3, "tuck_wheel": 1.3, "land_wheel": 1.3})
+    rows = []
+    for sec, wheel, pitch in POPS:
+        values = {**held, "pop_seconds": sec, "pop_wheel": wheel, "pop_pitch": pitch}
+        rows.append(replace(FLAT, seed=tuple(values.items())).seed_profile())
+    return torch.stack(rows)
 
 
 def main(device: str = "cpu") -> None:

@@ -196,18 +196,13 @@ def test_a_wheel_pop_pitches_the_bike_up_starts_the_push_and_leaves_less_pitch_m
     lift-off than the same push from level (the hardware pitches up just before take-off)."""
     from dataclasses import replace
 
-    from umv_lab.capability.jumps import AIRBORNE, TABLE_1M, encode
+    from umv_lab.capability.jumps import AIRBORNE, TABLE_1M
 
     flat = replace(TABLE_1M, table_height=0.0, seconds=1.4)
-    names = [n for n, _, _ in flat.phases]
     held = {"start": 1.0, "speed": 1.3, "push_neck": 3.5, "push_seconds": 0.5, "tuck_neck": 1.5, "land_neck": 1.5}
-    held.update({f"{p}_wheel": 1.3 for p in ("push", "tuck", "land")})
-    pops = ({"pop_seconds": 0.0, "pop_pitch": 1.2}, {"pop_seconds": 0.8, "pop_wheel": 9.0, "pop_pitch": 0.35})
-    profiles = torch.zeros(2, flat.profile_dim)
-    for k, pop in enumerate(pops):
-        values = {"pop_neck": -0.5, "pop_wheel": 1.3, **held, **pop}
-        for name in names:
-            profiles[k, names.index(name)] = encode(name, values.get(name, 0.0), flat)
+    held.update({f"{p}_wheel": 1.3 for p in ("push", "tuck", "land", "pop")})
+    pops = ({"pop_seconds": 0.0}, {"pop_seconds": 0.8, "pop_wheel": 9.0, "pop_pitch": 0.35})
+    profiles = torch.stack([replace(flat, seed=tuple({**held, **pop}.items())).seed_profile() for pop in pops])
     ro = rig.rollout(profiles, flat)
     pushed = ro.extra["pushed_at"]
     assert float(pushed[0]) == pytest.approx(1.0, abs=0.03), "no pop: the push starts on time"

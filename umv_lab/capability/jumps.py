@@ -64,6 +64,7 @@ POP_PHASES = (
     ("pop_head", -0.8, 0.8),
     ("pop_wheel", *WHEEL_SPEED),
 )
+IDLE = {"pop_seconds": 0.0, "pop_neck": FOLDED, "pop_pitch": 1.2}  # the value of an entry that changes nothing (else 0)
 
 
 @dataclass(frozen=True)
@@ -111,7 +112,7 @@ TABLE_1M = Scenario(
     "table",
     seconds=3.2,
     start_window=(0.0, 1.6),
-    table_distance=2.0,  # m: room for a pop (the hardware starts its push ~0.85 s before the table [D])
+    table_distance=2.0,  # m: room for a wheelie before the push
     start_speed=1.3,
     top_speed=2.5,
     table_height=1.0,
@@ -120,7 +121,8 @@ TABLE_1M = Scenario(
     pop_phase=True,
     # The hardware's way onto a table [P: it "approaches closely, pitches upward immediately before
     # takeoff, and pitches downward just before touchdown"]: spin the rear wheel up into a wheelie from
-    # about 1.1 m before the face, push once the bike is pitched up ~17 deg, hold the neck up in the air.
+    # 0.5 s (the front tyre ~1.4 m before the face), push once the bike is pitched up ~17 deg, hold the
+    # neck up in the air.
     # A search from the middle of the ranges finds only somersaults onto the table (2-core CPU, 256 x 30).
     seed=(
         ("start", 1.6),
@@ -169,9 +171,6 @@ def encode(name: str, value: torch.Tensor | float, scenario: Scenario) -> torch.
     """The profile entry (in [-1, 1] when ``value`` lies in its range) of a physical ``value``; ``decode``'s inverse."""
     lo, hi = next(_bounds(n, lo, hi, scenario) for n, lo, hi in scenario.phases if n == name)
     return 2.0 * (value - lo) / (hi - lo) - 1.0
-
-
-IDLE = {"pop_seconds": 0.0, "pop_neck": FOLDED, "pop_pitch": 1.2}  # the value of an entry that changes nothing (else 0)
 
 
 def widen(profile: torch.Tensor, scenario: Scenario) -> torch.Tensor:
@@ -292,27 +291,27 @@ class JumpRig:
         vel = torch.zeros_like(pos)
         approach = p["speed"] / robot_params.UMV.wheel_radius
         series: dict[str, list[torch.Tensor]] = {name: [] for name in Rollout.__dataclass_fields__}
+        pitch = bike_pitch(r)
         for s in range(steps):
             t = s * sim.step_dt
-            pitch = bike_pitch(r)
-            trigger = torch.full_like(pushed_at, t) >= p["start"]
-            if scenario.pop_phase:
-                popping = torch.isinf(pushed_at) & (t >= p["start"] - p["pop_seconds"])
+            waiting = torch.isinf(pushed_at)
+            popping = waiting & (t >= p["start"] - p["pop_seconds"]) if scenario.pop_phase else None
+            trigger = p["start"] <= t
+            if popping is not None:
                 trigger |= popping & (pitch <= -p["pop_pitch"])
-            pushed_at = torch.where(torch.isinf(pushed_at) & trigger, torch.full_like(pushed_at, t), pushed_at)
+            pushed_at = torch.where(waiting & trigger, t, pushed_at)
             tuck_at = pushed_at + p["push_seconds"]
             phase = [t >= pushed_at, t >= tuck_at, t >= tuck_at + p["tuck_seconds"]]
+            stages = list(zip(phase, ("push", "tuck", "land")))
+            if popping is not None:
+                stages.insert(0, (popping, "pop"))
             neck = torch.full_like(tuck_at, FOLDED)
             offset = torch.zeros_like(tuck_at)
             wheel = approach
-            if scenario.pop_phase:
-                neck = torch.where(popping, p["pop_neck"], neck)
-                offset = torch.where(popping, p["pop_head"], offset)
-                wheel = torch.where(popping, p["pop_wheel"] / robot_params.UMV.wheel_radius, wheel)
-            for now, name in zip(phase, ("push", "tuck", "land")):
+            for now, name in stages:  # later stages override earlier ones
                 neck = torch.where(now, p[f"{name}_neck"], neck)
                 offset = torch.where(now, p[f"{name}_head"], offset)
-                if scenario.wheel_phases:
+                if f"{name}_wheel" in p:
                     wheel = torch.where(now, p[f"{name}_wheel"] / robot_params.UMV.wheel_radius, wheel)
             vel[:, self._col["q_w"]] = wheel
             if scenario.pitch_feedback:
@@ -334,7 +333,8 @@ class JumpRig:
             series["wheel_x"].append(wheels[..., 0])
             series["clearance"].append(bottom.min(1).values)
             series["upright"].append(-r.projected_gravity[:, 2])
-            series["pitch"].append(bike_pitch(r))
+            pitch = bike_pitch(r)
+            series["pitch"].append(pitch)
             series["pitch_momentum"].append(sim.whole_body.angular_momentum(r.body_q, r.body_qd)[:, 1])
             series["electrical_power"].append(act.peak_power.clone())
             series["mechanical_power"].append(act.mechanical_power.clone())
