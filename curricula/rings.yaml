@@ -3,7 +3,9 @@
 # otherwise ("Curriculum Learning"). "Near": within 1.0 m of the goal (the paper gives no radius).
 terrain_levels:
   func: terrain_levels
-  params: {command: goal, radius: 1.0}
+  # Down only when the episode ended short of half the goal's distance (Rudin et al.'s rule); a flat world
+  # (10 % of resets) keeps the level. docs/paper_deviations.md
+  params: {command: goal, radius: 1.0, demote_fraction: 0.5, hold_flat: true}
 
 # Table S10, column "Waypoint Following": termination terms switched on by iteration.
 steer_pos_limit:                # joint position limits after 5000 iter.

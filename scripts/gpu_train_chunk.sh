@@ -4,23 +4,25 @@
 #   resume_dir "-" starts a new run, "last" resumes the newest run of <task> under /tmp/runs, a path
 #   (e.g. checkpoints/drive_gpu, carried with the working tree) resumes the run kept there.
 # The run lives in /tmp/runs/<task>/<time>; its config, latest checkpoint, events and log go to $OUT/<task>/.
-# Two chunks of different tasks can run side by side on one GPU (each is bound by kernel launches).
+# Two chunks can run side by side on one GPU (each is bound by kernel launches); two of the same task need
+# CHUNK_NAME=<name> each: runs under /tmp/runs/<name>/<task>/<time>, results in $OUT/<name>/.
 set -uo pipefail
 export PYTHONPATH=/tmp/site:$PWD PYTHONUNBUFFERED=1 GIT_PYTHON_REFRESH=quiet
 secs=$1; task=$2; resume=${3:--}; shift 3 || shift $#
-out=${OUT:-/tmp/out}/$task; mkdir -p "$out"
-if [ "$resume" = "last" ]; then resume=$(ls -td /tmp/runs/"$task"/*/ 2>/dev/null | head -1); fi
+name=${CHUNK_NAME:-$task}; root=/tmp/runs${CHUNK_NAME:+/$CHUNK_NAME}
+out=${OUT:-/tmp/out}/$name; mkdir -p "$out"
+if [ "$resume" = "last" ]; then resume=$(ls -td "$root/$task"/*/ 2>/dev/null | head -1); fi
 if [ -n "$resume" ] && [ "$resume" != "-" ]; then
   args=("resume=$resume" "$@")
 else
-  args=("task=$task" "sim.device=cuda" "run.logdir=/tmp/runs" "$@")
+  args=("task=$task" "sim.device=cuda" "run.logdir=$root" "$@")
 fi
 timeout -s INT "$secs" python3 -m umv_lab.cli.main train "${args[@]}" > "$out/train.log" 2>&1
 echo "train exit code $?" | tee -a "$out/train.log"
-if [ -n "$resume" ] && [ "$resume" != "-" ]; then run=${resume%/}/; else run=$(ls -td /tmp/runs/"$task"/*/ | head -1); fi
+if [ -n "$resume" ] && [ "$resume" != "-" ]; then run=${resume%/}/; else run=$(ls -td "$root/$task"/*/ | head -1); fi
 echo "run dir: $run" | tee -a "$out/train.log"
 cp "$run/config.yaml" "$out/"
 last=$(ls "$run"/model_*.pt | sort -V | tail -1); cp "$last" "$out/"
 tar czf "$out/events.tgz" -C "$run" $(cd "$run" && ls events.out.tfevents.*)
 grep -E "Learning iteration|Steps per second|Mean reward|Mean episode length|error_|success|terrain_level|Collection time|Learning time" \
-  "$out/train.log" | tail -14 | sed "s/^/[$task] /"
+  "$out/train.log" | tail -14 | sed "s/^/[$name] /"

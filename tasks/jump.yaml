@@ -45,7 +45,7 @@ env:
         bike_height:      {func: base_height, noise: {type: gaussian, mean: -0.1, std: 0.1}}         # S1(B) z_bike; biased N(-0.1, 0.1) kept as written
         height_map_h1:                                                                               # S1(B) H1 + S8(E) bias/drift
           func: height_map
-          params: {size: [1.5, 0.6], resolution: 0.1, offset: [0.5, 0.0], bias: [-0.05, 0.05], drift: [-0.1, 0.1]}
+          params: {size: [1.5, 0.6], resolution: 0.1, offset: [1.0, 0.0], bias: [-0.05, 0.05], drift: [-0.1, 0.1]}
     critic:                     # asymmetric critic: the actor's terms noise-free (H1 without bias/drift) + S1(C)
       enable_noise: false
       terms:
@@ -61,10 +61,10 @@ env:
         last_action:      {func: last_action}
         goal_command:     {func: generated_command, params: {command: goal}}
         bike_height:      {func: base_height}
-        height_map_h1:    {func: height_map, params: {size: [1.5, 0.6], resolution: 0.1, offset: [0.5, 0.0]}}
+        height_map_h1:    {func: height_map, params: {size: [1.5, 0.6], resolution: 0.1, offset: [1.0, 0.0]}}
         base_lin_vel:     {func: base_lin_vel}                                                       # S1(C) v_bike
         terrain_level:    {func: terrain_level}                                                      # S1(C) terrain difficulty
-        height_map_h2:    {func: height_map, params: {size: [3.0, 1.2], resolution: 0.2, offset: [0.5, 0.0]}}  # S1(C) H2
+        height_map_h2:    {func: height_map, params: {size: [3.0, 1.2], resolution: 0.2, offset: [1.0, 0.0]}}  # S1(C) H2
 
   rewards:                      # Table S3; weights multiply value * dt (Isaac Lab convention)
     # (A) task
@@ -101,7 +101,9 @@ env:
     # (a) fin joints position limit: the fins are not modelled (serial robot, umv_lab/robot/params.py): no term
     head_contact:     {func: body_contact, params: {bodies: [head], threshold: 1.0}}                 # (b) ground collision, head only
     ang_vel_limit:    {func: base_ang_vel_limit, params: {limit: 10.0}, enabled: false}              # (b) orientation rate, on after 5000 it; limit not in the paper
-    motor_effort:     {func: motor_effort_limit, params: {ratio: 1.0}}                               # (c) motor effort limit
+    # (c) motor effort limit: the PD command beyond 2x the torque-speed envelope (the open-loop 1 m table jump of
+    # `umv robot check` reaches 1.78x; at 1x it would end at its wheelie). docs/paper_deviations.md
+    motor_effort:     {func: motor_effort_limit, params: {ratio: 2.0}}
     # (d) high contact velocity, read as a wheel impact-force limit, on after 6000 it. 3500 N: a passive flat
     # drop gave 2170 N from 0.5 m and 2860 N from 1.0 m (~1.6 m extrapolated), so 1 m tables stay feasible.
     wheel_impact:     {func: wheel_contact_force_limit, params: {threshold: 3500.0}, enabled: false}

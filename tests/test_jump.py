@@ -104,26 +104,26 @@ def test_robot_rests_on_a_raised_platform_that_its_height_map_shows(env):
 def test_height_maps_put_a_known_box_in_the_right_cells(env):
     set_tables(
         env,
-        torch.tensor([[[1.66, 0.0]]]).expand(N, 1, 2),
-        torch.tensor([[[0.84, 2.0]]]).expand(N, 1, 2),
+        torch.tensor([[[1.9, 0.0]]]).expand(N, 1, 2),
+        torch.tensor([[[1.08, 2.0]]]).expand(N, 1, 2),
         torch.full((N, 1), 0.4),
-    )  # x in [0.82, 2.5], top 0.4 m
+    )  # x in [0.82, 2.98], top 0.4 m
     yaw = torch.zeros(N)
     place_robot(env, _everyone(), torch.zeros(N, 2), yaw)
-    h1 = _term(env, "critic", "height_map_h1")(env).view(N, 16, 7)  # x = -0.25 + 0.1 i
-    h2 = _term(env, "critic", "height_map_h2")(env).view(N, 16, 7)  # x = -1.0 + 0.2 i
-    assert torch.allclose(h1[:, 11:], torch.tensor(0.4), atol=1e-4) and h1[:, :11].abs().max() < 1e-4
-    assert torch.allclose(h2[:, 10:], torch.tensor(0.4), atol=1e-4) and h2[:, :10].abs().max() < 1e-4
+    h1 = _term(env, "critic", "height_map_h1")(env).view(N, 16, 7)  # x = 0.25 + 0.1 i
+    h2 = _term(env, "critic", "height_map_h2")(env).view(N, 16, 7)  # x = -0.5 + 0.2 i
+    assert torch.allclose(h1[:, 6:], torch.tensor(0.4), atol=1e-4) and h1[:, :6].abs().max() < 1e-4
+    assert torch.allclose(h2[:, 7:], torch.tensor(0.4), atol=1e-4) and h2[:, :7].abs().max() < 1e-4
     # turned around, 0.4 m up in the air, facing a box behind the origin: same cells, height relative to the bike
     set_tables(
         env,
-        torch.tensor([[[-1.66, 0.0]]]).expand(N, 1, 2),
-        torch.tensor([[[0.84, 2.0]]]).expand(N, 1, 2),
+        torch.tensor([[[-1.9, 0.0]]]).expand(N, 1, 2),
+        torch.tensor([[[1.08, 2.0]]]).expand(N, 1, 2),
         torch.full((N, 1), 0.4),
     )
     place_robot(env, _everyone(), torch.zeros(N, 2), yaw + math.pi, z_offset=torch.full((N,), 0.4))
     h1 = _term(env, "critic", "height_map_h1")(env).view(N, 16, 7)
-    assert torch.allclose(h1[:, 11:], torch.tensor(0.0), atol=1e-4) and torch.allclose(h1[:, :11], torch.tensor(-0.4))
+    assert torch.allclose(h1[:, 6:], torch.tensor(0.0), atol=1e-4) and torch.allclose(h1[:, :6], torch.tensor(-0.4))
 
 
 def test_h1_noise_is_drawn_per_episode_and_constant_within_it(env):
@@ -157,6 +157,22 @@ def test_curriculum_moves_a_level_up_after_a_success_and_down_after_a_failure(en
     assert float(logs["mean"]) == pytest.approx(rw.level.float().mean().item())
     assert sum(float(logs[f"level_{k}"]) for k in range(10)) == pytest.approx(1.0)
     assert float(logs["max"]) == 9 and float(logs["min"]) == 0
+
+
+def test_curriculum_keeps_the_level_of_a_flat_world_and_of_an_episode_that_got_half_way(env):
+    place_robot(env, _everyone(), torch.zeros(N, 2), torch.zeros(N))
+    goal = env.command_manager.term("goal")
+    goal.set_goal(_everyone(), torch.tensor([6.0, 0.0]).expand(N, 2).clone())  # 6 m from where the episode started
+    ended = torch.tensor([[5.8, 0.0], [1.0, 0.0], [4.0, 0.0], [4.0, 0.0], [1.0, 0.0], [0, 0], [0, 0], [0, 0]])
+    place_robot(env, _everyone(), ended, torch.zeros(N))  # 0.2, 5.0, 2.0, 2.0, 5.0 m short of the goal
+    rw = env.ring_world
+    rw.level.fill_(5)
+    rw.flat.copy_(torch.tensor([False, False, False, True, True, False, False, False]))
+    mask = torch.tensor([True, True, True, True, True, False, False, False])
+    terrain_levels(env, mask, command="goal", radius=1.0, demote_fraction=0.5, hold_flat=True)
+    # up (near the goal), down (not half way), kept (past half way), kept twice (flat worlds)
+    assert rw.level.tolist() == [6, 4, 5, 5, 5, 5, 5, 5]
+    rw.flat.zero_()
 
 
 def test_goals_lie_outside_the_platform_within_8_m_and_the_forward_sector(env):

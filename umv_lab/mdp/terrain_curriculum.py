@@ -11,16 +11,30 @@ from umv_lab.mdp.terrain import ring_world
 
 
 @register("curriculum")
-def terrain_levels(env: Any, env_mask: torch.Tensor, command: str = "goal", radius: float = 1.0) -> dict:
+def terrain_levels(
+    env: Any,
+    env_mask: torch.Tensor,
+    command: str = "goal",
+    radius: float = 1.0,
+    demote_fraction: float = 0.0,
+    hold_flat: bool = False,
+) -> dict:
     """At reset, move an env's terrain level up when its episode ended within ``radius`` [m] of the goal of
-    command ``command`` and down otherwise, clipped to ``[0, L - 1]``; the next ring world uses the new level.
+    command ``command``, down when it ended farther than ``demote_fraction`` of the goal's distance at the
+    episode's start (0: whenever it did not go up), clipped to ``[0, L - 1]``; with ``hold_flat`` an episode
+    in a flat world (no tables) keeps its level. The next ring world uses the new level.
 
     Runs before the reset, so the robot still stands where the episode ended. Logs the mean, min and max level
     and the fraction of envs on each level (``Curriculum/<term>/level_<k>``).
     """
     state = ring_world(env)
-    distance = env.command_manager.term(command).distance()
-    step = torch.where(distance < radius, 1, -1)
+    goal = env.command_manager.term(command)
+    distance = goal.distance()
+    up = distance < radius
+    down = ~up & (distance > demote_fraction * goal.start_distance)
+    step = up.long() - down.long()
+    if hold_flat:
+        step = torch.where(state.flat, 0, step)
     new = (state.level + step).clamp(0, state.num_levels - 1)
     state.level.copy_(torch.where(env_mask, new, state.level))
     level = state.level.float()

@@ -59,6 +59,7 @@ class WaypointGoal:
         self.goal_w = torch.zeros(n, 2, device=dev)
         self.command = torch.zeros(n, 2, device=dev)
         self._last_distance = torch.zeros(n, device=dev)
+        self.start_distance = torch.zeros(n, device=dev)  # distance to the goal when it was set
         self._steps = torch.zeros(n, dtype=torch.long, device=dev)
         self._stats = LastEpisodeStat(["final_distance", "success"], n, dev)
 
@@ -84,6 +85,7 @@ class WaypointGoal:
     def set_goal(self, env_mask: torch.Tensor, goal_xy: torch.Tensor) -> None:
         """Set world-frame goals ``(N, 2)`` of the masked envs (deployment: the current waypoint)."""
         self.goal_w.copy_(torch.where(env_mask[:, None], goal_xy, self.goal_w))
+        self.start_distance.copy_(torch.where(env_mask, self.distance(), self.start_distance))
         self._refresh()
 
     def to_goal(self) -> torch.Tensor:
