@@ -1,9 +1,10 @@
 """``umv eval checkpoint=<run dir|model.pt|untrained:<task>> [options] [overrides]``.
 
 Twist policies (drive): ``num_envs=50 seconds=8 out=<file.json>``: tracking errors on a command grid.
-Waypoint policies (jump, multi_jump): ``suite=ablation|courses repeats=<n> seconds=<s> out=<dir>``:
-the jump ablation (``heights=0,0.4,... gaps=0,0.2,... variants=JumpUp,JumpGap,...``) or the table courses
-driven along waypoint lists; ``out`` receives ``<suite>.json`` and, for the ablation, ``jump_ablation.png``.
+Waypoint policies (jump, multi_jump): ``suite=ablation|courses|laps repeats=<n> seconds=<s> out=<dir>``:
+the jump ablation (``heights=0,0.4,... gaps=0,0.2,... variants=JumpUp,JumpGap,...``), the table courses
+driven along waypoint lists, or laps of an oval with two 75 cm tables (consecutive jumps without a reset);
+``out`` receives ``<suite>.json`` and, for the ablation, ``jump_ablation.png``.
 """
 
 from __future__ import annotations
@@ -83,8 +84,8 @@ def _run_waypoint(opts: dict[str, Any], overrides: list[str]) -> int:
     from umv_lab.rl.policy import load_trained
 
     suite = opts["suite"] or "ablation"
-    if suite not in ("ablation", "courses"):
-        raise ConfigError(f"eval: unknown suite '{suite}'; valid: ablation, courses")
+    if suite not in ("ablation", "courses", "laps"):
+        raise ConfigError(f"eval: unknown suite '{suite}'; valid: ablation, courses, laps")
     if opts["num_envs"]:
         raise ConfigError("eval: waypoint suites size the batch themselves; use repeats=<episodes per point>")
     if suite == "ablation":
@@ -98,15 +99,21 @@ def _run_waypoint(opts: dict[str, Any], overrides: list[str]) -> int:
         except ValueError as e:
             raise ConfigError(f"eval: {e}") from None
         cells, repeats = len(points), int(opts["repeats"] or 20)
-    else:
+    elif suite == "courses":
         cells, repeats = len(waypoints.COURSES) * len(waypoints.APPROACH_DEG), int(opts["repeats"] or 4)
+    else:
+        cells, repeats = 1, int(opts["repeats"] or 8)
     _, env, actor = load_trained(opts["checkpoint"], [f"env.num_envs={cells * repeats}", *overrides])
     if suite == "ablation":
         result = jump_ablation.evaluate_jump_ablation(env, actor, points, seconds=float(opts["seconds"] or 8))
         print(f"jump ablation success rates of {opts['checkpoint']}")
-    else:
+    elif suite == "courses":
         result = waypoints.evaluate_courses(env, actor, seconds=float(opts["seconds"] or 25))
-        print(f"table courses of {opts['checkpoint']}: success (waypoints reached, time to the last)")
+        print(f"table courses of {opts['checkpoint']}: success (waypoints reached, time to the last, jumps)")
+    else:
+        seconds = float(opts["seconds"] or 180)
+        result = waypoints.evaluate_courses(env, actor, (waypoints.LAPS,), (0.0,), seconds=seconds)
+        print(f"laps of {opts['checkpoint']}: success (waypoints reached, time to the last, jumps)")
     print(result.table())
     summary = result.summary()
     print(json.dumps(summary))

@@ -81,6 +81,26 @@ def wheels_on_tables(env: Any, num_tables: int) -> torch.Tensor:
     return ok.all(1)
 
 
+def wheels_on_ground(env: Any) -> torch.Tensor:
+    """``(N,)``: both wheels touch down on the ground (z = 0) this step."""
+    wheels, down = wheel_state(env)
+    return (on_surface(wheels[..., 2], torch.zeros_like(wheels[..., 2])) & down).all(1)
+
+
+class JumpCounter:
+    """Table jumps per env: one each time both wheels come down on a table after both last stood on the
+    ground (a bounce on the table, or one wheel dropping off, counts nothing)."""
+
+    def __init__(self, n: int, device: torch.device | str) -> None:
+        self.count = torch.zeros(n, dtype=torch.long, device=device)
+        self.up = torch.zeros(n, dtype=torch.bool, device=device)  # on a table since last on the ground
+
+    def update(self, on_table: torch.Tensor, on_ground: torch.Tensor) -> None:
+        """Advance one step with ``(N,)`` masks: both wheels on a table / both on the ground."""
+        self.count += (on_table & ~self.up).long()
+        self.up = (self.up | on_table) & ~on_ground
+
+
 # -------------------------------------------------------------------------------------------- courses
 @dataclass(frozen=True)
 class Table:
@@ -113,6 +133,38 @@ def _line(name: str, heights: tuple[float, ...], gaps: tuple[float, ...], start:
     return Course(name, tuple(tables), waypoints)
 
 
+def _steer(name: str, height: float, turn_deg: float, radius: float = 3.0, spacing: float = 1.0) -> Course:
+    """A table as in :func:`_line`, crossed along a path of waypoints ``spacing`` apart that keeps moving (a user
+    steering with a joystick): straight over the table's centre, then an arc of ``radius`` turning by
+    ``turn_deg`` (positive: left) after the landing. Waypoints start 1 m ahead of the robot."""
+    table = _line(name, (height,), ()).tables[0]
+    end = table.x + table.length / 2 + 1.0  # 1 m past the table, the arc begins
+    points = [(x, 0.0) for x in torch.arange(1.0, end + 1e-6, spacing).tolist()]
+    turn = math.radians(turn_deg)
+    steps = max(1, round(abs(turn) * radius / spacing))
+    side = math.copysign(radius, turn)  # arc centre to the left (+y) for a left turn
+    for k in range(1, steps + 1):
+        a = turn * k / steps
+        points.append((end + abs(radius) * math.sin(abs(a)), side - side * math.cos(a)))
+    return Course(name, (table,), tuple(points))
+
+
+def _oval(name: str, height: float, laps: int, straight: float = 9.0, radius: float = 2.5) -> Course:
+    """Laps of an oval with a table in the middle of each straight (two jumps up and two down per lap): the
+    paper's "more than 15 consecutive autonomous jumps while following waypoints". Waypoints: 3 m before each
+    table, on it, 3 m past it, and every 45 deg of each turn."""
+    half = straight / 2
+    tables = (Table(half, 0.0, 1.5, 2.0, height), Table(half, 2 * radius, 1.5, 2.0, height))
+    lap: list[tuple[float, float]] = []
+    for y, sign, x0 in ((0.0, 1.0, 0.0), (2 * radius, -1.0, straight)):  # out along y=0, back along y=2r
+        lap += [(x0 + sign * (half - 3.75), y), (half, y), (x0 + sign * (half + 3.75), y)]
+        cx = straight if sign > 0 else 0.0
+        for k in range(1, 5):  # the turn: a half circle about (cx, radius)
+            a = math.pi * k / 4
+            lap.append((cx + sign * radius * math.sin(a), radius - sign * radius * math.cos(a)))
+    return Course(name, tables, tuple(lap * laps))
+
+
 COURSES: tuple[Course, ...] = (
     _line("table_42", (0.42,), ()),
     _line("table_75", (0.75,), ()),
@@ -120,7 +172,10 @@ COURSES: tuple[Course, ...] = (
     _line("tables_42_42", (0.42, 0.42), (1.0,)),
     _line("tables_42_75", (0.42, 0.75), (0.0,)),  # adjacent: a 33 cm step up, then 75 cm down
     _line("tables_42_75_75", (0.42, 0.75, 0.75), (0.0, 0.8)),  # the pi_mj course
+    _steer("steer_left_75", 0.75, 90.0),  # Table 1 row 4: steerable jumps, curved paths after landing
+    _steer("steer_right_75", 0.75, -90.0),
 )
+LAPS = _oval("laps_75", 0.75, laps=8)  # 16 table jumps: `umv eval suite=laps`
 APPROACH_DEG = (-30.0, 0.0, 30.0)  # course rotated about the first table's near edge
 
 
@@ -133,20 +188,27 @@ class CourseResult:
     success: torch.Tensor  # (C, A)
     waypoint_fraction: torch.Tensor  # (C, A)
     time_s: torch.Tensor  # (C, A), NaN where no env finished
+    jumps: torch.Tensor  # (C, A) mean table jumps before the first termination (ground, then both wheels on a table)
+    jumps_max: torch.Tensor  # (C, A) most jumps of one env
 
     def table(self) -> str:
         head = "| course \\ approach | " + " | ".join(f"{a:+.0f} deg" for a in self.angles_deg) + " |"
         lines = [head, "|---" * (len(self.angles_deg) + 1) + "|"]
         for i, c in enumerate(self.courses):
             cells = [
-                f"{self.success[i, j]:.2f} ({self.waypoint_fraction[i, j]:.2f} wp, {self.time_s[i, j]:.1f} s)"
+                f"{self.success[i, j]:.2f} ({self.waypoint_fraction[i, j]:.2f} wp, {self.time_s[i, j]:.1f} s, "
+                f"{self.jumps[i, j]:.1f} jumps, max {int(self.jumps_max[i, j])})"
                 for j in range(len(self.angles_deg))
             ]
             lines.append(f"| {c} | " + " | ".join(cells) + " |")
         return "\n".join(lines)
 
     def summary(self) -> dict[str, float]:
-        return {"success": float(self.success.mean()), "waypoint_fraction": float(self.waypoint_fraction.mean())}
+        return {
+            "success": float(self.success.mean()),
+            "waypoint_fraction": float(self.waypoint_fraction.mean()),
+            "jumps_max": int(self.jumps_max.max()),
+        }
 
 
 def _course_tensors(courses: tuple[Course, ...], angles_deg: tuple[float, ...], n: int, device: torch.device):
@@ -206,10 +268,13 @@ def evaluate_courses(
     finish = torch.full((n,), float("nan"), device=dev)
     success = torch.zeros(n, dtype=torch.bool, device=dev)
     unused = torch.arange(center.shape[1], device=dev)[None] >= n_tables[:, None]
+    jumps = JumpCounter(n, dev)
     for k in range(int(seconds / env.step_dt)):
         obs, _, _, extras = env.step(act(actor, obs, n))
         alive &= ~extras["terminated"]
-        visited |= wheels_on_tables(env, center.shape[1]) & alive[:, None]
+        on_tables = wheels_on_tables(env, center.shape[1]) & alive[:, None]
+        visited |= on_tables
+        jumps.update(on_tables.any(1), wheels_on_ground(env))
         index = index + (alive & (goal.distance() < radius) & (index < counts)).long()
         newly = (index >= counts) & torch.isnan(finish)
         finish = torch.where(newly, torch.full_like(finish, (k + 1) * env.step_dt), finish)
@@ -223,10 +288,13 @@ def evaluate_courses(
     frac = (index.float() / counts.float()).view(-1, cells).mean(0)
     t = finish.view(-1, cells)
     t_mean = torch.nanmean(t, 0)
+    count = jumps.count.view(-1, cells)
     return CourseResult(
         tuple(c.name for c in courses),
         tuple(angles_deg),
         success.float().view(-1, cells).mean(0).view(shape).cpu(),
         frac.view(shape).cpu(),
         t_mean.view(shape).cpu(),
+        count.float().mean(0).view(shape).cpu(),
+        count.max(0).values.view(shape).cpu(),
     )
