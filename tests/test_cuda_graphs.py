@@ -43,7 +43,7 @@ def test_env_step_is_captured_again_after_a_reward_weight_change():
     action = torch.zeros(16, 4, device="cuda")
     for _ in range(6):
         env.step(action)
-    graph = env._step_graph
+    graph = env.step_graph
     assert graph is not None and graph.captures == 1 and graph.failed is None
     env.reward_manager.set_weight("track_yaw_rate", 1.5)  # the drive curriculum's switch
     for _ in range(3):

@@ -35,7 +35,7 @@ def test_a_rollout_step_makes_no_host_synchronisation(tmp_path):
     with torch.inference_mode():
         for _ in range(StepGraph.WARMUP_STEPS + 3):  # eager steps, compilation, the capture
             policy_step()
-        assert env._step_graph.graphs is not None, env._step_graph.failed
+        assert env.step_graph.graphs is not None, env.step_graph.failed
         torch.cuda.synchronize()
         torch.cuda.set_sync_debug_mode("error")
         try:

@@ -24,6 +24,10 @@ class StandIn:
         self.episode_length_buf = torch.zeros(n, dtype=torch.long)
         self.x = torch.arange(n, dtype=torch.float32)
         self.events_seen = torch.zeros(n)
+        self.graph_invalidations = 0
+
+    def invalidate_step_graph(self) -> None:
+        self.graph_invalidations += 1
 
 
 @register("observation", "test_signal")
@@ -93,6 +97,8 @@ def test_reward_is_weighted_sum_times_dt_with_episode_sums():
     assert logs["Episode_Reward/a"].item() == pytest.approx(expected_a)
     assert rm.episode_sums["a"][mask].eq(0).all() and rm.episode_sums["a"][~mask].gt(0).any()
     rm.set_weight("b", 0.0)
+    rm.set_weight("b", 0.0)
+    assert env.graph_invalidations == 1, "a weight change (and only a change) asks for a new step capture"
     assert torch.allclose(rm.compute(0.02), env.x * 2.0 * 0.02)
 
 

@@ -45,7 +45,7 @@ def section_profile(env: Any, action: torch.Tensor, steps: int = 50) -> list[dic
     torch.cuda.synchronize()
     pool = torch.cuda.graph_pool_handle()
     named = _sections(env, action)
-    graphs = [(name, capture_env_graph(env, fn, pool)) for name, fn in named]
+    graphs = [(name, capture_env_graph(env.sim, fn, pool)) for name, fn in named]
     events = [(torch.cuda.Event(enable_timing=True), torch.cuda.Event(enable_timing=True)) for _ in graphs]
     totals = [0.0] * len(graphs)
     for _ in range(3):  # warm-up replays

@@ -8,6 +8,7 @@ from typing import Any
 
 import torch
 
+from umv_lab.envs.step_graph import StepGraph, StepPhases, StepResult
 from umv_lab.managers.action_manager import ActionManager
 from umv_lab.managers.command_manager import CommandManager
 from umv_lab.managers.curriculum_manager import CurriculumManager
@@ -45,6 +46,7 @@ class ManagerBasedRlEnv:
         self.nonfinite_count = torch.zeros((), dtype=torch.long, device=self.device)
         self.tensor_cache: dict = {}  # constant tensors of the terms (``mdp/indexing.cached_tensor``)
         self.extras: dict[str, Any] = {}
+        self.step_graph: StepGraph | None = None  # the CUDA-graph replay of the step (CUDA only)
         # managers (commands first: observations and rewards read them)
         self.command_manager = CommandManager(self, cfg.get("commands") or {})
         self.action_manager = ActionManager(self, cfg["actions"])
@@ -52,7 +54,6 @@ class ManagerBasedRlEnv:
         self.termination_manager = TerminationManager(self, cfg.get("terminations") or {})
         self.reward_manager = RewardManager(self, cfg.get("rewards") or {})
         self.curriculum_manager = CurriculumManager(self, cfg.get("curriculum") or {})
-        self._step_graph = None
         self.compiled = use_compile(cfg.get("compile", "auto"), self.device)
         self._section_fns = self._section_functions(self.compiled)
         everyone = torch.ones(self.num_envs, dtype=torch.bool, device=self.device)
@@ -63,9 +64,7 @@ class ManagerBasedRlEnv:
         if log:
             print(self.summary(), flush=True)
         if self.device.type == "cuda" and cfg.get("cuda_graph", True):
-            from umv_lab.envs.step_graph import StepGraph
-
-            self._step_graph = StepGraph(self)
+            self.step_graph = StepGraph(sim, (self.num_envs, self.action_manager.action_dim), self.phases())
 
     def _section_functions(self, compiled: bool) -> dict[str, Callable[..., None]]:
         """The step's manager sections, the pure-torch ones ``torch.compile``d (elementwise chains fused) if
@@ -106,19 +105,51 @@ class ManagerBasedRlEnv:
         return "\n".join(m.summary() for m in managers)
 
     # ---------------------------------------------------------------------------------------- step
-    def step(self, action: torch.Tensor) -> tuple[dict[str, torch.Tensor], torch.Tensor, torch.Tensor, dict]:
+    def step(self, action: torch.Tensor) -> StepResult:
         """Apply ``action (N, A)``; returns observations, reward, dones and extras.
 
         On CUDA the two device phases of the step replay as CUDA graphs (see ``envs/step_graph.py``);
         the curriculum, which makes Python decisions, runs eagerly between them.
         """
-        if self._step_graph is not None:
-            return self._step_graph.step(action)
-        self._physics_phase(action.to(self.device))
+        if self.step_graph is not None:
+            return self.step_graph.step(action)
+        return self.eager_step(action)
+
+    def eager_step(self, action: torch.Tensor) -> StepResult:
+        """The step without graphs: the one composition of its phases (the graph replays the same phases)."""
+        self.physics_phase(action.to(self.device))
+        self.between_phases()
+        return self.step_result(self.reset_phase())
+
+    def phases(self) -> StepPhases:
+        """The step's phases, for :class:`StepGraph`."""
+        return StepPhases(
+            physics=self.physics_phase,
+            between=self.between_phases,
+            reset=self.reset_phase,
+            result=self.step_result,
+            eager=self.eager_step,
+        )
+
+    def physics_phase(self, action: torch.Tensor) -> None:
+        """Actions, physics substeps, terminations, rewards (device work only: capturable)."""
+        for _, run in self.physics_sections(action):
+            run()
+
+    def between_phases(self) -> None:
+        """The step's Python decisions between the two device phases: the step counter and the curriculum."""
         self.common_step_counter += 1
         self.curriculum_manager.compute(self._dones)
-        self._reset_phase()
-        return self.obs, self._reward, self._dones, self._extras(self._reset_logs)
+
+    def reset_phase(self) -> dict[str, torch.Tensor]:
+        """Resets of finished episodes, interval events, commands, observations (capturable); the episode logs."""
+        for _, run in self.reset_sections():
+            run()
+        return self._reset_logs
+
+    def step_result(self, reset_logs: dict[str, Any]) -> StepResult:
+        """Observations, reward, dones and extras (episode logs ``reset_logs``, curriculum, diagnostics)."""
+        return self.obs, self._reward, self._dones, self._extras(reset_logs)
 
     def physics_sections(self, action: torch.Tensor) -> list[tuple[str, Callable[[], None]]]:
         """The physics phase as named pieces, in order: actions, physics substeps, terminations, rewards.
@@ -143,14 +174,6 @@ class ManagerBasedRlEnv:
             ("commands", fns["commands"]),
             ("observations", fns["observations"]),
         ]
-
-    def _physics_phase(self, action: torch.Tensor) -> None:
-        for _, run in self.physics_sections(action):
-            run()
-
-    def _reset_phase(self) -> None:
-        for _, run in self.reset_sections():
-            run()
 
     def _process_actions(self, action: torch.Tensor) -> None:
         self.action_manager.process(action)
@@ -214,5 +237,5 @@ class ManagerBasedRlEnv:
     def invalidate_step_graph(self) -> None:
         """Note that a Python-side setting changed (a reward weight, an enabled term, a parameter), so a
         captured step must be captured again before its next replay."""
-        if self._step_graph is not None:
-            self._step_graph.invalidate()
+        if self.step_graph is not None:
+            self.step_graph.invalidate()

@@ -52,7 +52,7 @@ class RewardManager:
         if self.weights[name] != float(weight):
             self.weights[name] = float(weight)
             self._w_dt[self.names.index(name)] = float(weight) * self._dt
-            _invalidate(self.env)
+            self.env.invalidate_step_graph()  # weights are baked into a captured step
 
     def compute(self, dt: float) -> torch.Tensor:
         """This step's reward ``(N,)``; also accumulates each term's episode sum.
@@ -81,10 +81,3 @@ class RewardManager:
     def summary(self) -> str:
         rows = [(t.name, t.func_name, f"{self.weights[t.name]:g}") for t in self.terms]
         return format_table("rewards", ("term", "func", "weight"), rows)
-
-
-def _invalidate(env: Any) -> None:
-    """Weights are Python numbers baked into a captured step: ask for a new capture."""
-    hook = getattr(env, "invalidate_step_graph", None)
-    if hook is not None:
-        hook()

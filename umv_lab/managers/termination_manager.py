@@ -6,7 +6,6 @@ from typing import Any
 
 import torch
 
-from umv_lab.managers.reward_manager import _invalidate
 from umv_lab.managers.term import LastEpisodeStat, format_table, parse_terms
 
 
@@ -37,14 +36,14 @@ class TerminationManager:
             raise KeyError(f"unknown termination term '{name}'; valid: {', '.join(self.names)}")
         if self.enabled[name] != bool(enabled):
             self.enabled[name] = bool(enabled)
-            _invalidate(self.env)
+            self.env.invalidate_step_graph()
 
     def set_param(self, name: str, key: str, value: Any) -> None:
         """Change a parameter of function term ``name`` (threshold curricula)."""
         params = self.term(name).params
         if params.get(key) != value:
             params[key] = value
-            _invalidate(self.env)
+            self.env.invalidate_step_graph()
 
     def term(self, name: str) -> Any:
         for t in self.terms:
