@@ -13,6 +13,7 @@ import torch
 
 from umv_lab.errors import ConfigError
 from umv_lab.rl.checkpoints import UnreadableCheckpointError, load_checkpoint, load_latest_readable
+from umv_lab.rl.runner import task_state_of
 
 SHIPPED = Path(__file__).resolve().parents[1] / "checkpoints" / "drive_gpu"
 
@@ -46,11 +47,33 @@ def test_a_checkpoint_that_would_run_code_is_refused(tmp_path):
 def test_the_shipped_checkpoint_loads_and_a_foreign_file_is_named(tmp_path):
     shipped = sorted(SHIPPED.glob("model_*.pt"))[-1]
     loaded = load_checkpoint(shipped)
-    assert loaded["iter"] > 0 and "actor_state_dict" in loaded and "env_state" in loaded["infos"]
+    assert loaded["iter"] > 0 and "actor_state_dict" in loaded
+    assert task_state_of(loaded["infos"]) == {}, "drive keeps no task state (the file has the old env_state layout)"
     foreign = tmp_path / "weights.pt"
     torch.save({"weight": torch.zeros(3)}, foreign)
     with pytest.raises(ConfigError, match="not an rsl-rl checkpoint"):
         load_checkpoint(foreign)
+
+
+def test_the_runner_loads_only_through_the_safe_reader(tmp_path):
+    from umv_lab.config.loader import apply_overrides
+    from umv_lab.envs.factory import make_env
+    from umv_lab.rl.policy import run_config_of
+    from umv_lab.rl.train import make_runner
+
+    shipped = sorted(SHIPPED.glob("model_*.pt"))[-1]
+    cfg = run_config_of(shipped)
+    cfg["run"].pop("resume_dir", None)
+    apply_overrides(cfg, ["env.num_envs=2", "sim.device=cpu"])
+    runner = make_runner(make_env(cfg, log=False), cfg, log_dir=None)
+    path, marker = _crafted(tmp_path)
+    with pytest.raises(ConfigError, match="refused"):
+        runner.load(str(path))
+    with pytest.raises(ConfigError, match="refused"):
+        runner.load_checkpoint_file(path)
+    assert not marker.exists(), "nothing from the file ran"
+    runner.load(str(shipped), map_location="cpu")
+    assert runner.current_learning_iteration == load_checkpoint(shipped)["iter"]
 
 
 def test_a_truncated_checkpoint_is_reported_and_a_resume_goes_on_from_the_one_before(tmp_path):

@@ -9,7 +9,7 @@ import torch
 
 from umv_lab.eval import jump_ablation
 from umv_lab.eval.waypoints import set_tables, wheels_on_tables
-from umv_lab.mdp.terrain import MIN_HEIGHT, num_boxes, place_robot, reset_ring_world
+from umv_lab.mdp.terrain import MIN_HEIGHT, num_boxes, place_robot, reset_ring_world, ring_world
 from umv_lab.mdp.terrain_curriculum import terrain_levels
 from umv_lab.robot.params import UMV
 from umv_lab.utils.math import yaw_from_quat
@@ -38,7 +38,7 @@ def _everyone() -> torch.Tensor:
 def _layout(env, **overrides) -> None:
     params = dict(env.cfg["events"]["ring_world"]["params"], flat_ratio=0.0, height_jitter=0.0)
     params.update(overrides)
-    env.ring_world.level.copy_(LEVELS)
+    ring_world(env).level.copy_(LEVELS)
     reset_ring_world(env, _everyone(), **params)
 
 
@@ -49,7 +49,7 @@ def _term(env, group: str, name: str):
 def test_ring_world_boxes_sit_where_the_layout_says_and_grow_with_the_level(env):
     assert env.sim.obstacles.count == num_boxes(2) == 9
     _layout(env)
-    rw, obs = env.ring_world, env.sim.obstacles
+    rw, obs = ring_world(env), env.sim.obstacles
     assert torch.allclose(rw.ring_height, (LEVELS.float() / 9)[:, None].expand(N, 2))  # jitter 0: h = l/(L-1) m
     p, w, g = rw.platform_half, rw.ring_width, rw.gap[:, 0]
     assert ((p >= 1.0) & (p <= 2.0)).all() and ((w >= 1.0) & (w <= 3.0)).all() and ((g >= 0) & (g <= 1)).all()
@@ -82,9 +82,9 @@ def test_ring_world_boxes_sit_where_the_layout_says_and_grow_with_the_level(env)
     assert h[LEVELS == 9, 1].tolist() == pytest.approx([1.0, 1.0]) and (h[LEVELS == 0] == 0).all()
     assert len(set(p.tolist())) == N, "every world draws its own sizes"
     _layout(env, gap_by_level=True)  # pi_mj: the gap grows with the level
-    assert torch.allclose(env.ring_world.gap[:, 0], LEVELS.float() / 9)
+    assert torch.allclose(ring_world(env).gap[:, 0], LEVELS.float() / 9)
     _layout(env, flat_ratio=1.0)
-    assert (env.sim.obstacles.height_at(pts) == 0).all() and env.ring_world.flat.all()
+    assert (env.sim.obstacles.height_at(pts) == 0).all() and ring_world(env).flat.all()
 
 
 def test_robot_rests_on_a_raised_platform_that_its_height_map_shows(env):
@@ -149,7 +149,7 @@ def test_curriculum_moves_a_level_up_after_a_success_and_down_after_a_failure(en
     far = torch.tensor([5.0, 0.0]).expand(N, 2).clone()
     far[[0, 2, 4]] = torch.tensor([0.3, 0.0])  # within 1 m: success
     goal.set_goal(_everyone(), far)
-    rw = env.ring_world
+    rw = ring_world(env)
     rw.level.copy_(torch.tensor([3, 3, 9, 0, 5, 5, 5, 5]))
     mask = torch.tensor([True, True, True, True, False, False, False, False])
     logs = terrain_levels(env, mask, command="goal", radius=1.0)
@@ -165,7 +165,7 @@ def test_curriculum_keeps_the_level_of_a_flat_world_and_of_an_episode_that_got_h
     goal.set_goal(_everyone(), torch.tensor([6.0, 0.0]).expand(N, 2).clone())  # 6 m from where the episode started
     ended = torch.tensor([[5.8, 0.0], [1.0, 0.0], [4.0, 0.0], [4.0, 0.0], [1.0, 0.0], [0, 0], [0, 0], [0, 0]])
     place_robot(env, _everyone(), ended, torch.zeros(N))  # 0.2, 5.0, 2.0, 2.0, 5.0 m short of the goal
-    rw = env.ring_world
+    rw = ring_world(env)
     rw.level.fill_(5)
     rw.flat.copy_(torch.tensor([False, False, False, True, True, False, False, False]))
     mask = torch.tensor([True, True, True, True, True, False, False, False])
@@ -181,7 +181,7 @@ def test_goals_lie_outside_the_platform_within_8_m_and_the_forward_sector(env):
     start = torch.rand(N, 2) * 0.2 - 0.1
     place_robot(env, _everyone(), start, yaw0)
     goal = env.command_manager.term("goal")
-    p = env.ring_world.platform_half
+    p = ring_world(env).platform_half
     for _ in range(25):
         goal.resample(_everyone())
         rel = goal.goal_w - start
@@ -217,22 +217,36 @@ def test_jump_ablation_runs_on_an_untrained_policy(trained, tmp_path):
     assert result.plot(tmp_path / "ablation.png").stat().st_size > 1000
 
 
-def test_checkpoints_carry_the_terrain_levels_to_a_resumed_run(env, tmp_path):
-    from umv_lab.rl.env_state import env_state, restore_env_state, save_env_state_with_checkpoints
+@pytest.fixture()
+def runner(trained):
+    from umv_lab.rl.train import make_runner
 
-    class _Runner:  # rsl-rl's save signature; writes what it is given
-        def save(self, path, infos=None):
-            torch.save({"infos": infos}, path)
+    cfg, env, _ = trained
+    return make_runner(env, cfg, log_dir=None)
 
-    env.ring_world.level.copy_(LEVELS)
-    runner = _Runner()
-    save_env_state_with_checkpoints(runner, env)
+
+def test_checkpoints_carry_the_terrain_levels_to_a_resumed_run(env, runner, tmp_path):
+    ring_world(env).level.copy_(LEVELS)
     runner.save(str(tmp_path / "model_0.pt"))
-    saved = torch.load(tmp_path / "model_0.pt")["infos"]["env_state"]
-    env.ring_world.level.zero_()  # a fresh run starts every env at level 0
-    assert restore_env_state(env, saved)
-    assert torch.equal(env.ring_world.level, LEVELS)
-    # a run resumed with more environments repeats the saved levels over them
-    assert restore_env_state(env, {"terrain_level": torch.tensor([2, 9])})
-    assert env.ring_world.level.tolist() == [2, 9] * (N // 2)
-    assert not restore_env_state(env, env_state(object()))  # a task without terrain state restores nothing
+    saved = torch.load(tmp_path / "model_0.pt", weights_only=True)["infos"]["task_state"]
+    assert torch.equal(saved["ring_world"]["level"], LEVELS) and saved["ring_world"]["level"].device.type == "cpu"
+    ring_world(env).level.zero_()  # a fresh run starts every env at level 0
+    assert runner.load_checkpoint_file(tmp_path / "model_0.pt") == ["ring_world"]
+    assert torch.equal(ring_world(env).level, LEVELS)
+    # a run resumed with more environments repeats the saved levels over them, clipped to [0, L - 1]
+    env.task_state.load_state_dict({"ring_world": {"level": torch.tensor([2, 12])}})
+    assert ring_world(env).level.tolist() == [2, 9] * (N // 2)
+
+
+def test_a_checkpoint_of_the_old_layout_still_restores_the_terrain_levels(env, runner, tmp_path):
+    runner.save(str(tmp_path / "model_0.pt"))
+    old = torch.load(tmp_path / "model_0.pt", weights_only=True)
+    old["infos"] = {"env_state": {"terrain_level": torch.tensor([2, 9])}}  # as checkpoints before task_state
+    torch.save(old, tmp_path / "model_1.pt")
+    ring_world(env).level.zero_()
+    assert runner.load_checkpoint_file(tmp_path / "model_1.pt") == ["ring_world"]
+    assert ring_world(env).level.tolist() == [2, 9] * (N // 2)
+    old["infos"] = {"env_state": {}}  # a task without terrain state restores nothing
+    torch.save(old, tmp_path / "model_2.pt")
+    assert runner.load_checkpoint_file(tmp_path / "model_2.pt") == []
+    assert ring_world(env).level.tolist() == [2, 9] * (N // 2)

@@ -5,7 +5,9 @@ from __future__ import annotations
 import pytest
 import torch
 
+from umv_lab.envs.task_state import TaskState
 from umv_lab.errors import ConfigError
+from umv_lab.managers.curriculum_manager import CurriculumManager
 from umv_lab.managers.event_manager import EventManager
 from umv_lab.managers.observation_manager import ObservationManager
 from umv_lab.managers.registry import register
@@ -24,6 +26,7 @@ class StandIn:
         self.episode_length_buf = torch.zeros(n, dtype=torch.long)
         self.x = torch.arange(n, dtype=torch.float32)
         self.events_seen = torch.zeros(n)
+        self.task_state = TaskState()
         self.graph_invalidations = 0
 
     def invalidate_step_graph(self) -> None:
@@ -184,10 +187,9 @@ class _Successes:
         return self.values
 
 
-def test_termination_switches_on_n_iterations_after_first_success():
+def _after_success_env() -> tuple[StandIn, _Successes, CurriculumManager]:
+    """A stand-in env whose termination ``strict`` switches on 3 iterations after the first success."""
     from types import SimpleNamespace
-
-    from umv_lab.managers.curriculum_manager import CurriculumManager
 
     env = StandIn()
     env.learning_iteration = 0
@@ -205,6 +207,11 @@ def test_termination_switches_on_n_iterations_after_first_success():
             }
         },
     )
+    return env, successes, cm
+
+
+def test_termination_switches_on_n_iterations_after_first_success():
+    env, successes, cm = _after_success_env()
     mask = torch.ones(env.num_envs, dtype=torch.bool)
     for it in range(5):  # no success yet: stays off however long training runs
         env.learning_iteration = it
@@ -216,3 +223,20 @@ def test_termination_switches_on_n_iterations_after_first_success():
         cm.compute(mask)
         assert cm.logs()["Curriculum/after"] == expected, it
     assert env.termination_manager.enabled["strict"]
+
+
+def test_the_first_success_survives_a_state_dict_round_trip(tmp_path):
+    env, successes, cm = _after_success_env()
+    mask = torch.ones(env.num_envs, dtype=torch.bool)
+    successes.values[2] = 1.0
+    env.learning_iteration = 5
+    cm.compute(mask)  # first success at iteration 5
+    torch.save(env.task_state.state_dict(), tmp_path / "state.pt")
+    saved = torch.load(tmp_path / "state.pt", weights_only=True)  # plain data, as checkpoints are read
+    resumed, _, cm2 = _after_success_env()  # a resumed run: no success since, the memory not created yet
+    assert resumed.task_state.load_state_dict(saved) == ["first_success"]
+    for it, expected in ((6, 0.0), (7, 0.0), (8, 1.0)):
+        resumed.learning_iteration = it
+        cm2.compute(mask)
+        assert cm2.logs()["Curriculum/after"] == expected, it
+    assert resumed.task_state.state_dict() == saved

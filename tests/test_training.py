@@ -42,8 +42,8 @@ def test_every_task_smoke_trains(task, tmp_path):
     saved = yaml.safe_load((run_dir / "config.yaml").read_text())
     assert saved["task"] == task and saved["env"]["num_envs"] == 16
     if "ring_world" in saved["env"]["events"]:  # terrain tasks: the checkpoint keeps the curriculum levels
-        infos = torch.load(run_dir / "model_1.pt", weights_only=False)["infos"]
-        assert infos["env_state"]["terrain_level"].shape == (16,)
+        infos = torch.load(run_dir / "model_1.pt", weights_only=True)["infos"]
+        assert infos["task_state"]["ring_world"]["level"].shape == (16,)
 
 
 def test_resume_continues_the_same_run(tmp_path):

@@ -9,6 +9,7 @@ from typing import Any
 import torch
 
 from umv_lab.envs.step_graph import StepGraph, StepPhases, StepResult
+from umv_lab.envs.task_state import TaskState
 from umv_lab.managers.action_manager import ActionManager
 from umv_lab.managers.command_manager import CommandManager
 from umv_lab.managers.curriculum_manager import CurriculumManager
@@ -47,6 +48,7 @@ class ManagerBasedRlEnv:
         self.tensor_cache: dict = {}  # constant tensors of the terms (``mdp/indexing.cached_tensor``)
         self.extras: dict[str, Any] = {}
         self.step_graph: StepGraph | None = None  # the CUDA-graph replay of the step (CUDA only)
+        self.task_state = TaskState()  # the terms' state that checkpoints keep (terrain levels, ...)
         # managers (commands first: observations and rewards read them)
         self.command_manager = CommandManager(self, cfg.get("commands") or {})
         self.action_manager = ActionManager(self, cfg["actions"])

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from typing import Any
 
 import torch
@@ -49,21 +50,51 @@ def termination_param_ramp(
     return value
 
 
+class FirstSuccess:
+    """Iterations at which a success was first seen, by ``(command, metric, threshold)``: ``"first_success"`` in
+    ``env.task_state``, kept by checkpoints, so a resumed run keeps its success-triggered switches."""
+
+    def __init__(self) -> None:
+        self.found: dict[str, int] = {}  # key -> iteration of the first success
+        self._checked: dict[str, int] = {}  # key -> iteration last checked (at most one host read per iteration)
+
+    @staticmethod
+    def key(command: str, metric: str, threshold: float) -> str:
+        """The name of one success criterion."""
+        return f"{command}/{metric}>{float(threshold)!r}"
+
+    def first(self, key: str, iteration: int, achieved: Callable[[], bool]) -> int | None:
+        """The iteration of ``key``'s first success; while there is none, ``achieved()`` is asked once per iteration."""
+        if key not in self.found and self._checked.get(key) != iteration:
+            self._checked[key] = iteration
+            if achieved():
+                self.found[key] = iteration
+        return self.found.get(key)
+
+    def state_dict(self) -> dict[str, Any]:
+        """The found iterations (plain data)."""
+        return {"found": dict(self.found)}
+
+    def load_state_dict(self, state: dict[str, Any]) -> None:
+        """Remember the saved first successes."""
+        self.found.update({str(k): int(v) for k, v in state.get("found", {}).items()})
+
+
+FIRST_SUCCESS = "first_success"  # the name of the :class:`FirstSuccess` state in ``env.task_state``
+
+
 def first_success_iteration(env: Any, command: str, metric: str = "success", threshold: float = 0.0) -> int | None:
     """Iteration at which some environment first finished an episode with ``metric > threshold``.
 
     The command term must offer ``metric(name) -> (N,)`` of each env's latest finished episode. Checked at
-    most once per PPO iteration (one host read), remembered afterwards.
+    most once per PPO iteration (one host read), remembered afterwards (also across a resume).
     """
-    state = env.__dict__.setdefault("_first_success", {})
-    key = (command, metric, threshold)
-    found, checked = state.get(key, (None, -1))
-    it = env.learning_iteration
-    if found is None and it != checked:
-        achieved = bool((env.command_manager.term(command).metric(metric) > threshold).any())
-        found = it if achieved else None
-        state[key] = (found, it)
-    return found
+    state = env.task_state.get_or_create(FIRST_SUCCESS, FirstSuccess)
+    return state.first(
+        FirstSuccess.key(command, metric, threshold),
+        env.learning_iteration,
+        lambda: bool((env.command_manager.term(command).metric(metric) > threshold).any()),
+    )
 
 
 @register("curriculum")

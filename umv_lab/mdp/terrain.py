@@ -36,12 +36,14 @@ from umv_lab.sim.scene import BURIED_Z
 
 BOX_DEPTH = 0.5  # m below the ground that every raised box reaches
 MIN_HEIGHT = 0.005  # m: lower boxes are buried
+RING_WORLD = "ring_world"  # the name of the ring world's state in ``env.task_state``
 
 
 @dataclass
 class RingWorld:
     """Per-world terrain state: the level of the curriculum and the sizes of the latest layout, all ``(N,)``
-    or ``(N, R)`` tensors. Lives on the env as ``env.ring_world`` (created by :func:`reset_ring_world`)."""
+    or ``(N, R)`` tensors. Lives in ``env.task_state`` as ``"ring_world"`` (created by :func:`reset_ring_world`,
+    read with :func:`ring_world`); checkpoints keep its levels."""
 
     num_levels: int
     max_height: float
@@ -58,6 +60,21 @@ class RingWorld:
     def level_fraction(self) -> torch.Tensor:
         """``level / (L - 1)`` in ``[0, 1]`` ``(N,)``."""
         return self.level.float() / max(self.num_levels - 1, 1)
+
+    def state_dict(self) -> dict[str, torch.Tensor]:
+        """What a resumed run needs: the level of every env (a CPU tensor)."""
+        return {"level": self.level.detach().cpu().clone()}
+
+    def load_state_dict(self, state: dict[str, torch.Tensor]) -> None:
+        """Put saved levels back, clipped to ``[0, L - 1]``; with another number of envs (a CPU run resumed on
+        a GPU) the saved levels are repeated over the envs, which keeps their distribution. A level takes
+        effect at each env's next reset, when its terrain is laid out again."""
+        saved = state.get("level")
+        if saved is None or saved.numel() == 0:
+            return
+        dev = self.level.device
+        levels = saved.to(dev, self.level.dtype)[torch.arange(self.level.numel(), device=dev) % saved.numel()]
+        self.level.copy_(levels.clamp(0, self.num_levels - 1))
 
 
 def num_boxes(rings: int) -> int:
@@ -111,10 +128,7 @@ def _jittered(frac: torch.Tensor, jitter: float, num_levels: int, count: int) ->
     return (frac[:, None] + noise).clamp(0.0, 1.0)
 
 
-def _ensure_state(env: Any, num_levels: int, init_level: int, max_height: float, rings: int) -> RingWorld:
-    state = getattr(env, "ring_world", None)
-    if state is not None:
-        return state
+def _new_state(env: Any, num_levels: int, init_level: int, max_height: float, rings: int) -> RingWorld:
     if env.sim.obstacles.count < num_boxes(rings):
         raise ConfigError(
             f"reset_ring_world: {rings} ring(s) need sim.num_obstacles >= {num_boxes(rings)}, "
@@ -122,7 +136,7 @@ def _ensure_state(env: Any, num_levels: int, init_level: int, max_height: float,
         )
     n, dev = env.num_envs, env.device
     z = torch.zeros(n, device=dev)
-    state = RingWorld(
+    return RingWorld(
         num_levels=num_levels,
         max_height=max_height,
         level=torch.full((n,), min(max(init_level, 0), num_levels - 1), dtype=torch.long, device=dev),
@@ -134,13 +148,16 @@ def _ensure_state(env: Any, num_levels: int, init_level: int, max_height: float,
         ring_height=torch.zeros(n, rings, device=dev),
         gap=torch.zeros(n, max(rings - 1, 0), device=dev),
     )
-    env.ring_world = state
-    return state
+
+
+def find_ring_world(env: Any) -> RingWorld | None:
+    """The env's ring-world state, or None if the task has no ``reset_ring_world`` event."""
+    return env.task_state.get(RING_WORLD)
 
 
 def ring_world(env: Any) -> RingWorld:
     """The env's ring-world state; a ConfigError if the task has no ``reset_ring_world`` event."""
-    state = getattr(env, "ring_world", None)
+    state = find_ring_world(env)
     if state is None:
         raise ConfigError("this term needs the ring world: add the reset_ring_world event (mode: reset)")
     return state
@@ -170,7 +187,7 @@ def reset_ring_world(
     """
     if rings < 1:
         raise ConfigError(f"reset_ring_world: rings must be >= 1, got {rings}")
-    state = _ensure_state(env, num_levels, init_level, max_height, rings)
+    state = env.task_state.get_or_create(RING_WORLD, lambda: _new_state(env, num_levels, init_level, max_height, rings))
     n, dev, L = env.num_envs, env.device, state.num_levels
     frac = state.level_fraction
     flat = torch.rand(n, device=dev) < flat_ratio

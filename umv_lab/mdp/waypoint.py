@@ -13,6 +13,7 @@ import torch
 
 from umv_lab.managers.registry import register
 from umv_lab.managers.term import LastEpisodeStat
+from umv_lab.mdp.terrain import find_ring_world
 from umv_lab.robot import params as robot_params
 from umv_lab.utils.math import yaw_from_quat
 
@@ -37,7 +38,7 @@ class WaypointGoal:
     ``distance[1]`` m from the robot, within ``heading`` [rad] of its heading at reset.
 
     ``command (N, 2)`` is the goal in the bike's heading frame. The platform half size comes from the ring
-    world (``env.ring_world``; none: only ``distance[0]`` applies); ``margin`` keeps goals that far outside it.
+    world (``find_ring_world``; none: only ``distance[0]`` applies); ``margin`` keeps goals that far outside it.
     Metrics of each finished episode: final distance and ``success`` (final distance below ``success_radius``),
     read at the last command update, one policy step before the end (as Isaac Lab's command metrics).
     """
@@ -73,7 +74,7 @@ class WaypointGoal:
         xy, yaw = self._robot_xy_yaw()
         angle = yaw + torch.empty(n, device=dev).uniform_(*self.heading_range)
         direction = torch.stack((torch.cos(angle), torch.sin(angle)), 1)
-        state = getattr(self.env, "ring_world", None)
+        state = find_ring_world(self.env)
         lo, hi = self.distance_range
         r_min = torch.full((n,), lo, device=dev)
         if state is not None:

@@ -68,13 +68,6 @@ def load_checkpoint(path: Path, map_location: str | None = "cpu") -> dict[str, A
     return loaded
 
 
-def restore_runner(runner: Any, loaded: dict[str, Any]) -> dict[str, Any]:
-    """Put a ``load_checkpoint`` result into an rsl-rl runner (models, optimizer, iteration); its ``infos``."""
-    if runner.alg.load(loaded, None, True):
-        runner.current_learning_iteration = loaded["iter"]
-    return loaded.get("infos") or {}
-
-
 def load_latest_readable(found: list[Path], map_location: str | None) -> tuple[Path, dict[str, Any]]:
     """The newest of ``found`` (sorted by iteration) that can be read, and its contents.
 

@@ -1,9 +1,10 @@
-"""Data-parallel training over several processes (torchrun): ranks, devices, process group, runner.
+"""Data-parallel training over several processes (torchrun): ranks, devices, process group.
 
 Every rank simulates its own ``env.num_envs`` environments on its own device and keeps a full copy of
 the actor and critic; rsl-rl's PPO broadcasts rank 0's parameters when learning starts and averages
 the gradients (and the KL divergence, the learning rate and the observation-normaliser statistics)
-over all ranks at every mini-batch, so the copies stay identical. CUDA ranks use NCCL, CPU ranks gloo.
+over all ranks at every mini-batch, so the copies stay identical. CUDA ranks use NCCL, CPU ranks gloo
+(the runner's set-up: ``UmvRunner._configure_multi_gpu`` in ``umv_lab/rl/runner.py``).
 """
 
 from __future__ import annotations
@@ -14,7 +15,6 @@ from typing import Any
 
 import torch
 import torch.distributed as dist
-from rsl_rl.runners import OnPolicyRunner
 
 
 @dataclass(frozen=True)
@@ -89,34 +89,3 @@ def barrier() -> None:
     """Wait for all ranks (a no-op without a process group)."""
     if dist.is_initialized():
         dist.barrier()
-
-
-class DistributedOnPolicyRunner(OnPolicyRunner):
-    """rsl-rl's OnPolicyRunner with a process group on CUDA (NCCL) or on the CPU (gloo).
-
-    rsl-rl 5.5.1 hard-codes NCCL and a ``cuda:<local_rank>`` device; this runner accepts ``cpu`` as well
-    and reuses a process group that already exists (``train`` creates it to agree on the run directory).
-    The ``cfg["multi_gpu"]`` dict handed to PPO is the same as rsl-rl's. A single process behaves like
-    the base class.
-    """
-
-    def _configure_multi_gpu(self) -> None:
-        info = DistInfo.from_env()
-        self.gpu_world_size = info.world_size
-        self.is_distributed = info.is_distributed
-        self.gpu_local_rank = info.local_rank if self.is_distributed else 0
-        self.gpu_global_rank = info.rank if self.is_distributed else 0
-        if not self.is_distributed:
-            self.cfg["multi_gpu"] = None
-            return
-        self.cfg["multi_gpu"] = {
-            "global_rank": self.gpu_global_rank,
-            "local_rank": self.gpu_local_rank,
-            "world_size": self.gpu_world_size,
-        }
-        expected = device_for_rank(str(self.device), info)
-        if str(self.device) != expected or torch.device(self.device).type not in ("cpu", "cuda"):
-            raise ValueError(f"device '{self.device}' of rank {info.rank}: expected 'cpu' or '{expected}'")
-        init_process_group(str(self.device), info)
-        if backend_for(str(self.device)) not in str(dist.get_backend()):
-            raise ValueError(f"process group backend '{dist.get_backend()}' cannot serve device '{self.device}'")

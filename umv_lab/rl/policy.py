@@ -10,7 +10,7 @@ import yaml
 
 from umv_lab.config.loader import apply_overrides
 from umv_lab.errors import ConfigError
-from umv_lab.rl.checkpoints import load_checkpoint, resolve_checkpoint, restore_runner, run_dir_of
+from umv_lab.rl.checkpoints import load_checkpoint, resolve_checkpoint, run_dir_of
 
 
 def run_config_of(checkpoint: Path) -> dict[str, Any]:
@@ -46,7 +46,7 @@ def load_trained(checkpoint: str | Path, overrides: list[str], log: bool = False
     env = make_env(cfg, log=log)
     runner = make_runner(env, cfg, log_dir=None)
     if loaded is not None:
-        restore_runner(runner, loaded)
+        runner.restore(loaded)
     actor = runner.alg.get_policy()
     actor.eval()
     return cfg, env, actor

@@ -1,4 +1,4 @@
-"""Training with rsl-rl's OnPolicyRunner: run directories, checkpoints, resume."""
+"""Training with umv_lab's runner (rsl-rl's OnPolicyRunner, subclassed): run directories, checkpoints, resume."""
 
 from __future__ import annotations
 
@@ -7,16 +7,18 @@ import os
 import random
 import time
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 import torch
 import yaml
 
 from umv_lab.envs.factory import make_env
-from umv_lab.rl.checkpoints import checkpoints, load_latest_readable, restore_runner
+from umv_lab.rl.checkpoints import checkpoints, load_latest_readable
 from umv_lab.rl.distributed import DistInfo, barrier, broadcast_object, device_for_rank, init_process_group
-from umv_lab.rl.env_state import restore_env_state, save_env_state_with_checkpoints
+
+if TYPE_CHECKING:
+    from umv_lab.rl.runner import UmvRunner
 
 
 def seed_everything(seed: int) -> None:
@@ -44,29 +46,14 @@ def new_run_dir(cfg: dict[str, Any]) -> Path:
     return path
 
 
-def make_runner(env: Any, cfg: dict[str, Any], log_dir: Path | None, distributed: bool = False) -> Any:
-    """An OnPolicyRunner on the env's device (a DistributedOnPolicyRunner under torchrun when ``distributed``)."""
-    from rsl_rl.runners import OnPolicyRunner
-
-    from umv_lab.rl.distributed import DistributedOnPolicyRunner
-    from umv_lab.rl.logger import DeferredEpisodeLogger
+def make_runner(env: Any, cfg: dict[str, Any], log_dir: Path | None) -> UmvRunner:
+    """A :class:`~umv_lab.rl.runner.UmvRunner` on the env's device (data-parallel under torchrun)."""
+    from umv_lab.rl.runner import UmvRunner
     from umv_lab.rl.vecenv import RslRlVecEnv
 
+    log = str(log_dir) if log_dir else None
     vec = RslRlVecEnv(env, cfg)
-    runner_class = DistributedOnPolicyRunner if distributed else OnPolicyRunner
-    runner = runner_class(vec, runner_cfg(cfg), log_dir=str(log_dir) if log_dir else None, device=str(env.device))
-    old = runner.logger  # same statistics, one device-to-host transfer per iteration instead of two per step
-    runner.logger = DeferredEpisodeLogger(
-        log_dir=old.log_dir,
-        cfg=old.cfg,
-        env_cfg=old.env_cfg,
-        num_envs=old.num_envs,
-        is_distributed=runner.is_distributed,
-        gpu_world_size=runner.gpu_world_size,
-        gpu_global_rank=runner.gpu_global_rank,
-        device=old.device,
-    )
-    return runner
+    return UmvRunner(vec, runner_cfg(cfg), log_dir=log, device=str(env.device), task_state=env.task_state)
 
 
 def train(cfg: dict[str, Any]) -> Path:
@@ -108,18 +95,16 @@ def _train(cfg: dict[str, Any], info: DistInfo, device: str) -> Path:
     if info.is_main:
         (run_dir / "config.yaml").write_text(saved_cfg)
         print(f"[umv_lab] run directory: {run_dir}", flush=True)
-    runner = make_runner(env, cfg, run_dir if info.is_main else None, distributed=info.is_distributed)
-    save_env_state_with_checkpoints(runner, env)
+    runner = make_runner(env, cfg, run_dir if info.is_main else None)
     start = 0
     if found:
         latest, loaded = load_latest_readable(found, map_location=str(env.device))
-        infos = restore_runner(runner, loaded)
-        restored = restore_env_state(env, infos.get("env_state"))
+        restored = runner.resume(loaded)
         start = runner.current_learning_iteration + 1
         runner.current_learning_iteration = start
         env.common_step_counter = start * env.num_steps_per_env
         if info.is_main:
-            kept = " with the terrain levels" if restored else ""
+            kept = f" with its task state ({', '.join(restored)})" if restored else ""
             print(f"[umv_lab] resumed from {latest.name}{kept}: iteration {start}", flush=True)
     remaining = int(cfg["agent"]["max_iterations"]) - start
     if remaining <= 0:
