@@ -56,16 +56,13 @@ def test_the_shipped_checkpoint_loads_and_a_foreign_file_is_named(tmp_path):
 
 
 def test_the_runner_loads_only_through_the_safe_reader(tmp_path):
-    from umv_lab.config.loader import apply_overrides
-    from umv_lab.envs.factory import make_env
+    from umv_lab.envs.factory import build_env
     from umv_lab.rl.policy import run_config_of
     from umv_lab.rl.train import make_runner
 
     shipped = sorted(SHIPPED.glob("model_*.pt"))[-1]
     cfg = run_config_of(shipped)
-    cfg["run"].pop("resume_dir", None)
-    apply_overrides(cfg, ["env.num_envs=2", "sim.device=cpu"])
-    runner = make_runner(make_env(cfg, log=False), cfg, log_dir=None)
+    runner = make_runner(build_env(cfg, ["env.num_envs=2", "sim.device=cpu"]), cfg, log_dir=None)
     path, marker = _crafted(tmp_path)
     with pytest.raises(ConfigError, match="refused"):
         runner.load(str(path))

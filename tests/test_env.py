@@ -6,16 +6,13 @@ import pytest
 import torch
 
 from umv_lab.config.loader import compose_task
-from umv_lab.envs.factory import make_env
+from umv_lab.envs.factory import build_env
 from umv_lab.robot.params import UMV
 
 
 @pytest.fixture(scope="module")
 def env():
-    cfg = compose_task("drive")
-    cfg["env"]["num_envs"] = 8
-    cfg["env"]["episode_length_s"] = 0.5
-    return make_env(cfg, log=False)
+    return build_env(compose_task("drive"), ["env.num_envs=8", "env.episode_length_s=0.5"])
 
 
 def test_step_shapes_and_asymmetric_observations(env):
@@ -103,8 +100,7 @@ def test_compiled_step_matches_the_eager_step():
         cfg["env"]["observations"]["actor"]["enable_noise"] = False
         cfg["env"]["commands"]["twist"]["params"]["resampling_s"] = [100.0, 100.0]
         cfg["env"]["events"]["push"]["interval_s"] = [100.0, 100.0]
-        torch.manual_seed(0)
-        return make_env(cfg, log=False)
+        return build_env(cfg)  # seeded with agent.seed: both envs draw the same numbers
 
     eager, compiled = build(False), build(True)
     assert compiled.compiled and not eager.compiled

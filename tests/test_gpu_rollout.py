@@ -12,14 +12,12 @@ needs_cuda = pytest.mark.skipif(not torch.cuda.is_available(), reason="needs a G
 @needs_cuda
 def test_a_rollout_step_makes_no_host_synchronisation(tmp_path):
     from umv_lab.config.loader import compose_task
-    from umv_lab.envs.factory import make_env
+    from umv_lab.envs.factory import build_env
     from umv_lab.envs.step_graph import StepGraph
     from umv_lab.rl.train import make_runner
 
     cfg = compose_task("drive")
-    cfg["env"]["num_envs"] = 16
-    cfg["sim"]["device"] = "cuda"
-    env = make_env(cfg, log=False)
+    env = build_env(cfg, ["env.num_envs=16", "sim.device=cuda"])
     runner = make_runner(env, cfg, tmp_path)
     runner.logger.init_logging_writer()
     alg, vec = runner.alg, runner.env

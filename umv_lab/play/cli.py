@@ -72,10 +72,9 @@ def check_layout(metadata: dict[str, Any], env: Any) -> None:
 
 
 def _onnx_setup(opts: dict[str, Any], overrides: list[str]) -> tuple[dict, Any, Any]:
-    from umv_lab.config.loader import apply_overrides, compose_task
-    from umv_lab.envs.factory import make_env
+    from umv_lab.config.loader import compose_task
+    from umv_lab.envs.factory import build_env
     from umv_lab.export.onnx_export import OnnxPolicy
-    from umv_lab.rl.train import seed_everything
 
     path = Path(opts["policy"])
     if not path.is_file():
@@ -85,9 +84,7 @@ def _onnx_setup(opts: dict[str, Any], overrides: list[str]) -> tuple[dict, Any, 
     if not task:
         raise ConfigError(f"'{path}' names no task in its metadata; give task=<name>")
     cfg = compose_task(task)
-    apply_overrides(cfg, [f"env.num_envs={opts['num_envs']}", *overrides])
-    seed_everything(int(cfg["agent"].get("seed", 0)))
-    env = make_env(cfg, log=False)
+    env = build_env(cfg, [f"env.num_envs={opts['num_envs']}", *overrides])
     check_layout(policy.metadata, env)
     return cfg, env, policy
 

@@ -8,7 +8,6 @@ from typing import Any
 import torch
 import yaml
 
-from umv_lab.config.loader import apply_overrides
 from umv_lab.errors import ConfigError
 from umv_lab.rl.checkpoints import load_checkpoint, resolve_checkpoint, run_dir_of
 
@@ -22,28 +21,30 @@ def run_config_of(checkpoint: Path) -> dict[str, Any]:
         return yaml.safe_load(f)
 
 
+def checkpoint_config(checkpoint: str | Path) -> tuple[dict[str, Any], Path | None]:
+    """The run configuration of ``checkpoint`` (a run directory or a ``model_<it>.pt``) and its file; for
+    ``untrained:<task>`` (a task name or YAML file) the task's configuration and no file."""
+    from umv_lab.config.loader import compose_task
+
+    text = str(checkpoint)
+    if text.startswith("untrained:"):
+        return compose_task(text.split(":", 1)[1]), None
+    ckpt = resolve_checkpoint(text)
+    return run_config_of(ckpt), ckpt
+
+
 def load_trained(checkpoint: str | Path, overrides: list[str], log: bool = False) -> tuple[dict, Any, Any]:
     """``(cfg, env, actor)`` for a checkpoint; ``overrides`` apply to the saved configuration.
 
     ``checkpoint="untrained:<task>"`` gives a freshly initialised (untrained) actor of ``task``: the
     baseline an evaluation compares against.
     """
-    from umv_lab.config.loader import compose_task
-    from umv_lab.envs.factory import make_env
-    from umv_lab.rl.train import make_runner, seed_everything
+    from umv_lab.envs.factory import build_env
+    from umv_lab.rl.train import make_runner
 
-    text = str(checkpoint)
-    if text.startswith("untrained:"):
-        cfg = compose_task(text.split(":", 1)[1])
-        loaded = None
-    else:
-        ckpt = resolve_checkpoint(text)
-        cfg = run_config_of(ckpt)
-        loaded = load_checkpoint(ckpt)  # before the env is built: a bad file costs nothing
-    cfg["run"].pop("resume_dir", None)
-    apply_overrides(cfg, overrides)
-    seed_everything(int(cfg["agent"].get("seed", 0)))
-    env = make_env(cfg, log=log)
+    cfg, ckpt = checkpoint_config(checkpoint)
+    loaded = load_checkpoint(ckpt) if ckpt is not None else None  # before the env is built: a bad file costs nothing
+    env = build_env(cfg, overrides, log=log)
     runner = make_runner(env, cfg, log_dir=None)
     if loaded is not None:
         runner.restore(loaded)

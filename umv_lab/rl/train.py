@@ -4,28 +4,20 @@ from __future__ import annotations
 
 import copy
 import os
-import random
 import time
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
-import numpy as np
 import torch
 import yaml
 
 from umv_lab.envs.factory import make_env
 from umv_lab.rl.checkpoints import checkpoints, load_latest_readable
 from umv_lab.rl.distributed import DistInfo, barrier, broadcast_object, device_for_rank, init_process_group
+from umv_lab.utils.seeding import seed_everything
 
 if TYPE_CHECKING:
     from umv_lab.rl.runner import UmvRunner
-
-
-def seed_everything(seed: int) -> None:
-    """Seed Python, NumPy and torch (CPU and CUDA)."""
-    random.seed(seed)
-    np.random.seed(seed)
-    torch.manual_seed(seed)
 
 
 def runner_cfg(cfg: dict[str, Any]) -> dict[str, Any]:
