@@ -33,12 +33,9 @@ def test_a_failed_capture_leaves_random_ops_and_the_stream_usable():
 @needs_cuda
 def test_env_step_is_captured_again_after_a_reward_weight_change():
     from umv_lab.config.loader import compose_task
-    from umv_lab.envs.factory import make_env
+    from umv_lab.envs.factory import build_env
 
-    cfg = compose_task("drive")
-    cfg["env"]["num_envs"] = 16
-    cfg["sim"]["device"] = "cuda"
-    env = make_env(cfg, log=False)
+    env = build_env(compose_task("drive"), ["env.num_envs=16", "sim.device=cuda"])
     env.reset()
     action = torch.zeros(16, 4, device="cuda")
     for _ in range(6):
@@ -51,6 +48,15 @@ def test_env_step_is_captured_again_after_a_reward_weight_change():
     assert graph.failed is None, graph.failed
     assert graph.captures == 2
     assert torch.isfinite(reward).all()
+    env.set_evaluation_mode()  # no pushes, no time-outs: both live inside the captured step
+    env.reset()
+    for _ in range(3):
+        env.step(action)
+    assert graph.captures == 3 and graph.failed is None
+    env.episode_length_buf.fill_(round(env.max_episode_length_s / env.step_dt) + 1)  # past the training time-out
+    env.step(action)
+    assert graph.captures == 3
+    assert not env.termination_manager.values["time_out"].any(), "the replay uses the evaluation episode length"
 
 
 def _unsupported_in_capture() -> None:

@@ -89,8 +89,7 @@ def test_ring_world_boxes_sit_where_the_layout_says_and_grow_with_the_level(env)
 
 def test_robot_rests_on_a_raised_platform_that_its_height_map_shows(env):
     _layout(env, platform_height=[0.3, 0.3])
-    reset = env.event_manager.by_mode["reset"]
-    next(t for t in reset if t.name == "reset_state")(env, _everyone())  # S8(B, C) on top of the platform
+    env.event_manager.term("reset_state")(env, _everyone())  # S8(B, C) on top of the platform
     assert (env.robot.root_pos[:, 2] >= 0.3 + UMV.spawn_height - 1e-5).all()
     env.sim.set_joint_targets(torch.zeros(N, 4), torch.zeros(N, 4))
     for _ in range(20):
@@ -205,6 +204,23 @@ def test_wheels_on_a_table_are_detected(env):
     env.sim.step()
     on = wheels_on_tables(env, 2)
     assert on[:, 0].all() and not on[:, 1].any()
+
+
+def test_evaluation_mode_freezes_the_training_machinery(env):
+    from umv_lab.envs.manager_based_rl_env import NO_TIME_OUT
+
+    tm = env.termination_manager
+    assert not all(tm.enabled.values()), "jump starts with Table S10's terminations off"
+    env.set_evaluation_mode()  # what every jump evaluation runs in (it cannot be undone: the ablation below uses it)
+    assert all(tm.enabled.values()) and env.max_episode_length == NO_TIME_OUT
+    env.episode_length_buf.fill_(round(env.max_episode_length_s / env.step_dt))  # the training time-out is due
+    for _ in range(3):
+        env.step(torch.zeros(N, 4))
+    assert not tm.values["time_out"].any()
+    ring_world(env).level.copy_(LEVELS)
+    env.curriculum_manager.compute(_everyone())  # as if every episode ended: no terrain curriculum any more
+    assert torch.equal(ring_world(env).level, LEVELS) and not env.curriculum_manager.enabled
+    assert "interval" in env.event_manager.disabled
 
 
 def test_jump_ablation_runs_on_an_untrained_policy(trained, tmp_path):

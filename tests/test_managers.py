@@ -240,3 +240,27 @@ def test_the_first_success_survives_a_state_dict_round_trip(tmp_path):
         cm2.compute(mask)
         assert cm2.logs()["Curriculum/after"] == expected, it
     assert resumed.task_state.state_dict() == saved
+
+
+def test_evaluation_switches_of_the_managers():
+    env = StandIn(n=50)
+    em = EventManager(env, {"tick": {"func": "test_count", "mode": "interval", "interval_s": [0.1, 0.2]}})
+    em.disable_mode("interval")
+    em.disable_mode("interval")
+    assert env.graph_invalidations == 1, "interval events live in the captured step"
+    for _ in range(50):
+        em.apply("interval", torch.zeros(50, dtype=torch.bool), 0.02)
+    assert env.events_seen.sum() == 0
+    assert em.term("tick").func_name == "test_count"
+    with pytest.raises(KeyError, match="valid: tick"):
+        em.term("tock")
+    env.learning_iteration = 10
+    env.termination_manager = tm = TerminationManager(
+        env, {"a": {"func": "test_above", "params": {"threshold": 1.5}, "enabled": False}}
+    )
+    cm = CurriculumManager(env, {"on": {"func": "termination_after", "params": {"term": "a", "after_iteration": 5}}})
+    cm.disable()
+    cm.compute(torch.ones(50, dtype=torch.bool))
+    assert not tm.enabled["a"] and cm.logs() == {}, "a disabled curriculum changes nothing"
+    tm.enable_all()
+    assert tm.enabled["a"] and tm.compute().sum() == 48

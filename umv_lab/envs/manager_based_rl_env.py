@@ -20,6 +20,8 @@ from umv_lab.managers.termination_manager import TerminationManager
 from umv_lab.sim.simulation import Simulation
 from umv_lab.utils.compile import compile_after_first_call, use_compile
 
+NO_TIME_OUT = 10**9  # steps: the episode length of the evaluation mode (episodes end only by termination)
+
 
 class ManagerBasedRlEnv:
     """N robots, one policy step per :meth:`step`, resets of finished episodes done in place.
@@ -235,6 +237,15 @@ class ManagerBasedRlEnv:
         self._reset(everyone)
         self.obs = self.observation_manager.compute()
         return self.obs
+
+    def set_evaluation_mode(self) -> None:
+        """Run as a deployed policy: no curriculum, no interval events (pushes), no time-outs, every termination
+        term on (the state at the end of training: Table S10's switches have all been made)."""
+        self.curriculum_manager.disable()
+        self.event_manager.disable_mode("interval")
+        self.termination_manager.enable_all()
+        self.max_episode_length = NO_TIME_OUT
+        self.invalidate_step_graph()  # the time-out length is baked into a captured step
 
     def invalidate_step_graph(self) -> None:
         """Note that a Python-side setting changed (a reward weight, an enabled term, a parameter), so a

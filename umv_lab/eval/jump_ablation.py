@@ -16,7 +16,7 @@ from typing import Any
 
 import torch
 
-from umv_lab.eval.waypoints import on_surface, prepare_for_evaluation, set_tables, wheel_state
+from umv_lab.eval.waypoints import on_surface, set_tables, wheel_state
 from umv_lab.mdp.terrain import place_robot
 from umv_lab.rl.policy import act
 
@@ -161,7 +161,7 @@ def evaluate_jump_ablation(
     n, dev = env.num_envs, env.device
     if n % len(points):
         raise ValueError(f"num_envs ({n}) must be a multiple of the number of points ({len(points)})")
-    prepare_for_evaluation(env)
+    env.set_evaluation_mode()
     env.reset()
     lay = _layouts(points, n, dev)
     center = torch.stack(((lay["x_lo"] + lay["x_hi"]) / 2, torch.zeros_like(lay["x_lo"])), -1)

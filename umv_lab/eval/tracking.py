@@ -65,7 +65,7 @@ def evaluate_tracking(
     grid = torch.tensor([(v, w) for v in speeds for w in yaw_rates], device=dev).repeat(n // cells, 1)
     cmd_term = env.command_manager.term(command)
     cmd_term.resampling_s = (1e9, 1e9)
-    env.event_manager.by_mode["interval"] = []
+    env.event_manager.disable_mode("interval")
     obs = env.reset()
     cmd_term.command.copy_(grid)
     obs = env.observation_manager.compute()

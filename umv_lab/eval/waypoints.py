@@ -1,9 +1,9 @@
 """Deployment of a jump policy (pi_j, pi_mj) along waypoint lists on held-out table courses (paper: Table
 Jumps, Orchestrator): the current waypoint is the policy's goal and the next one takes over within 1.5 m.
 
-Also the helpers the jump evaluations share: :func:`prepare_for_evaluation`, :func:`set_tables`,
-:func:`wheels_on_tables`. The hardware courses' exact layouts are not published: the ones below are stand-ins
-with the paper's table heights (42, 75, 100 cm; 42 + 42; 42 + 75; 42 + 75 + 75).
+Also the helpers the jump evaluations share: :func:`set_tables`, :func:`wheels_on_tables`. The hardware
+courses' exact layouts are not published: the ones below are stand-ins with the paper's table heights (42, 75,
+100 cm; 42 + 42; 42 + 75; 42 + 75 + 75).
 """
 
 from __future__ import annotations
@@ -21,17 +21,6 @@ from umv_lab.robot import params as robot_params
 WAYPOINT_RADIUS = 1.5  # m: the orchestrator's waypoint tolerance
 WHEEL_CONTACT_N = 1.0  # N: a wheel touches something
 SURFACE_TOL = (-0.05, 0.08)  # m: wheel bottom (centre - radius) relative to a surface that it stands on
-
-
-def prepare_for_evaluation(env: Any) -> None:
-    """Freeze training-time machinery: no curriculum, no pushes, no time-outs, every termination term on (the
-    state at the end of training: Table S10's switches have all happened)."""
-    env.curriculum_manager.terms = []
-    env.event_manager.by_mode["interval"] = []
-    env.max_episode_length = 10**9
-    tm = env.termination_manager
-    for name in tm.names:
-        tm.set_enabled(name, True)
 
 
 def set_tables(
@@ -251,7 +240,7 @@ def evaluate_courses(
     from umv_lab.mdp.terrain import place_robot
 
     n, dev = env.num_envs, env.device
-    prepare_for_evaluation(env)
+    env.set_evaluation_mode()
     env.reset()
     center, half, height, yaw, wps, counts, n_tables = _course_tensors(tuple(courses), tuple(angles_deg), n, dev)
     set_tables(env, center, half, height, yaw)

@@ -21,8 +21,16 @@ class CurriculumManager:
         self.env = env
         self.terms = parse_terms("curriculum", cfg, "curriculum", {}, env, skip=("env", "env_mask"))
         self._logs: dict[str, Any] = {}
+        self.enabled = True
+
+    def disable(self) -> None:
+        """Stop changing the task (evaluation): :meth:`compute` does nothing from now on (logs keep their values)."""
+        self.enabled = False
 
     def compute(self, env_mask: torch.Tensor) -> None:
+        """Run every term for the environments about to reset (nothing once disabled)."""
+        if not self.enabled:
+            return
         for t in self.terms:
             out = t(self.env, env_mask)
             if isinstance(out, dict):

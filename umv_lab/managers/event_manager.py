@@ -33,6 +33,7 @@ class EventManager:
                 if not (isinstance(iv, (list, tuple)) and len(iv) == 2 and 0 < iv[0] <= iv[1]):
                     raise ConfigError(f"events.{t.name}: interval events need interval_s: [lo, hi] with 0 < lo <= hi")
             self.by_mode[mode].append(t)
+        self.disabled: set[str] = set()  # modes switched off (evaluation: no pushes)
         n, dev = env.num_envs, env.device
         self._timers = {t.name: torch.zeros(n, device=dev) for t in self.by_mode["interval"]}
         for t in self.by_mode["interval"]:
@@ -43,8 +44,27 @@ class EventManager:
         timer = self._timers[t.name]
         timer.copy_(torch.where(mask, torch.empty_like(timer).uniform_(lo, hi), timer))
 
+    def disable_mode(self, mode: str) -> None:
+        """Stop applying the terms of ``mode`` (their timers stop too); a captured step is captured again."""
+        if mode not in MODES:
+            raise KeyError(f"unknown event mode '{mode}'; valid: {', '.join(MODES)}")
+        if mode not in self.disabled:
+            self.disabled.add(mode)
+            self.env.invalidate_step_graph()
+
+    def term(self, name: str) -> Term:
+        """The configured event term ``name`` (of any mode)."""
+        for terms in self.by_mode.values():
+            for t in terms:
+                if t.name == name:
+                    return t
+        names = [t.name for terms in self.by_mode.values() for t in terms]
+        raise KeyError(f"unknown event term '{name}'; valid: {', '.join(names) or 'none'}")
+
     def apply(self, mode: str, env_mask: torch.Tensor, dt: float = 0.0) -> None:
         """Run the terms of ``mode`` for ``env_mask``; interval terms also advance their timers by dt."""
+        if mode in self.disabled:
+            return
         if mode == "interval":
             for t in self.by_mode["interval"]:
                 timer = self._timers[t.name]

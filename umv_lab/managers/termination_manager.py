@@ -38,6 +38,11 @@ class TerminationManager:
             self.enabled[name] = bool(enabled)
             self.env.invalidate_step_graph()
 
+    def enable_all(self) -> None:
+        """Switch every term on (the end of training: every curriculum switch made)."""
+        for name in self.names:
+            self.set_enabled(name, True)
+
     def set_param(self, name: str, key: str, value: Any) -> None:
         """Change a parameter of function term ``name`` (threshold curricula)."""
         params = self.term(name).params
