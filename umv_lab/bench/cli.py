@@ -1,12 +1,12 @@
 """``umv bench physics|env|ppo|all``: env-steps/s against the number of worlds.
 
-Options (key=value): ``sim.device`` (cpu), ``num_envs`` (list, default 64,256 on CPU and
-1024,4096,8192 on CUDA), ``task`` (drive), ``steps`` (policy steps timed), ``iterations`` (PPO
-iterations timed), ``eager`` (also time without graph capture, default true for physics),
-``out`` (write the table as JSON), ``profile`` (time of each section of the env step: on CUDA GPU
+Options (key=value, ``umv bench --help``): ``sim.device`` (cpu), ``env.num_envs`` (alias ``num_envs``; a list,
+default 64,256 on CPU and 1024,4096,8192 on CUDA), ``task`` (drive, or a task YAML file), ``steps`` (policy
+steps timed), ``iterations`` (PPO iterations timed), ``eager`` (also time without graph capture, default true
+for physics), ``out`` (write the table as JSON), ``profile`` (time of each section of the env step: on CUDA GPU
 time, kernels and costliest kernels; adds the physics section's rate and share to the row),
 ``env_states`` (also time the physics alone from the states the env produces, random actions).
-Any other ``key=value`` / ``~key`` argument overrides the task config, as in ``umv train``.
+Any other ``a.b=value`` / ``+a.b=value`` / ``~a.b`` argument overrides the task config, as in ``umv train``.
 """
 
 from __future__ import annotations
@@ -17,44 +17,45 @@ import time
 from typing import Any
 
 import torch
-import yaml
 
-from umv_lab.config.loader import positive
+from umv_lab.cli.options import Command, Option
 from umv_lab.errors import ConfigError
 
 MODES = ("physics", "env", "ppo", "all")
-OPTIONS = {
-    "sim.device": "cpu",
-    "num_envs": None,
-    "task": "drive",
-    "steps": 100,
-    "iterations": 3,
-    "eager": True,
-    "out": None,
-    "profile": False,
-    "env_states": False,
-}
+OPTIONS = Command(
+    "bench",
+    (
+        Option("mode", help="what to time", choices=MODES, positional=True),
+        Option("sim.device", default="cpu", help="cpu or cuda"),
+        Option(
+            "env.num_envs",
+            "ints",
+            help="worlds, a list such as 64,256 [default 64,256 on CPU, 1024,4096,8192 on CUDA]",
+            aliases=("num_envs",),
+            positive=True,
+        ),
+        Option("task", default="drive", help="a task name or a task YAML file"),
+        Option("steps", "int", 100, "policy steps timed", positive=True),
+        Option("iterations", "int", 3, "PPO iterations timed", positive=True),
+        Option("eager", "bool", True, "physics: also time the simulation without graph capture"),
+        Option("out", help="write the table as JSON to this file"),
+        Option("profile", "bool", False, "env: the time of each section of the env step"),
+        Option("env_states", "bool", False, "physics: also time the physics from the states the env produces"),
+    ),
+    overrides=True,
+    usage="bench physics|env|ppo|all [options] [overrides]",
+)
 
 
 def _parse(args: list[str]) -> tuple[str, dict[str, Any]]:
-    if not args or args[0] not in MODES:
+    opts, overrides = OPTIONS.parse(args)
+    if not opts["mode"]:
         raise ConfigError(f"bench: first argument must be one of {', '.join(MODES)}")
-    opts = dict(OPTIONS)
-    opts["overrides"] = []
-    for a in args[1:]:
-        if "=" not in a and not a.startswith("~"):
-            raise ConfigError(f"bench: bad option '{a}'; valid: {', '.join(OPTIONS)} as key=value, or config overrides")
-        k, v = a.split("=", 1) if "=" in a else (a, "")
-        if k in OPTIONS:
-            opts[k] = yaml.safe_load(v)
-        else:
-            opts["overrides"].append(a)
-    if opts["num_envs"] is None:
-        opts["num_envs"] = [1024, 4096, 8192] if str(opts["sim.device"]).startswith("cuda") else [64, 256]
-    if not isinstance(opts["num_envs"], list):
-        opts["num_envs"] = [opts["num_envs"]]
-    opts["num_envs"] = [positive("bench", "num_envs", n) for n in opts["num_envs"]]
-    return args[0], opts
+    opts["overrides"] = overrides
+    if opts["env.num_envs"] is None:
+        opts["env.num_envs"] = [1024, 4096, 8192] if str(opts["sim.device"]).startswith("cuda") else [64, 256]
+    opts["num_envs"] = opts.pop("env.num_envs")
+    return opts["mode"], opts
 
 
 def _sync(device: str) -> None:

@@ -6,24 +6,51 @@ import os
 import sys
 from collections.abc import Callable
 
-USAGE = """usage: umv <command> [key=value ...]
+USAGE = """usage: umv <command> [name=value ...]   (umv <command> --help: the command's options)
 
 commands:
   list                               registered tasks and curricula
-  train   task=<name> [overrides]    train a task (or resume=<run dir>)
+  train   task=<name|file.yaml> [overrides]   train a task (or resume=<run dir>)
   eval    checkpoint=<run|model.pt>  tracking error / success of a policy over a grid
   play    checkpoint=<..>|policy=<.onnx> [record=<file.rrd>]   run a policy and print metrics
-  export  <run dir or model.pt>      write export/<task>.onnx with metadata and check parity
+  export  <run dir or model.pt>      write <run dir>/<task>.onnx with metadata and check parity
   replay  <episode.npz> [out=<file.rrd>]                        build a rerun recording
-  bench   physics|env|ppo [sim.device=cpu num_envs=64,256]     throughput benchmarks
+  bench   physics|env|ppo [sim.device=cpu env.num_envs=64,256] throughput benchmarks
   robot   check|study|bandwidth [sim.device=cpu ...]           what the robot model can do (statics, jumps)
   assets  [out_dir]                  regenerate the robot USD files
 
-overrides: a.b=value sets a key, +a.b=value adds one, ~a.b removes one
+one grammar for every command: name=value sets one of the command's options; train, eval, play, export and
+bench also take configuration overrides: a.b=value sets a key, +a.b=value adds one, ~a.b removes one.
+The same setting is spelt the same everywhere: env.num_envs=<n> (alias num_envs=<n>), sim.device=<cpu|cuda>,
+task=<name|file.yaml>.
 examples:
   umv train task=drive env.num_envs=64 agent.max_iterations=50 sim.device=cpu
   umv train resume=logs/drive/2026-12-14_10-00-00
+  umv play checkpoint=logs/drive/2026-12-14_10-00-00 env.num_envs=16 sim.device=cpu
 """
+# where each command declares its options (umv_lab.cli.options.Command), for ``umv <command> --help``
+OPTION_SPECS = {
+    "train": ("umv_lab.config.loader", "TRAIN_OPTIONS"),
+    "eval": ("umv_lab.eval.cli", "OPTIONS"),
+    "play": ("umv_lab.play.cli", "OPTIONS"),
+    "export": ("umv_lab.export.cli", "OPTIONS"),
+    "replay": ("umv_lab.replay.cli", "OPTIONS"),
+    "bench": ("umv_lab.bench.cli", "OPTIONS"),
+}
+
+
+def command_help(command: str) -> str:
+    """The usage and options of ``command``."""
+    import importlib
+
+    if command in OPTION_SPECS:
+        module, name = OPTION_SPECS[command]
+        return getattr(importlib.import_module(module), name).help()
+    if command == "robot":  # options of text values (umv_lab.capability.cli.OPTIONS), by sub-command
+        robot = importlib.import_module("umv_lab.capability.cli")
+        defaults = [f"  {sub}: " + " ".join(f"{k}={v}" for k, v in o.items()) for sub, o in robot.OPTIONS.items()]
+        return "\n".join([str(robot.__doc__).strip(), "defaults:", *defaults])
+    return next(line.strip() for line in USAGE.splitlines() if line.strip().startswith(command + " "))
 
 
 def _cmd_list(args: list[str]) -> int:
@@ -101,6 +128,9 @@ def main(argv: list[str] | None = None) -> int:
             file=sys.stderr,
         )
         return 2
+    if args and args[0] in ("-h", "--help"):
+        print(command_help(command))
+        return 0
     from umv_lab.errors import ConfigError
 
     try:

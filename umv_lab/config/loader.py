@@ -1,13 +1,15 @@
 """Compose a run configuration from a task file, a curriculum file and ``key=value`` overrides.
 
-Overrides follow Hydra's syntax: ``task=drive`` and ``curriculum=<name>`` pick config-group files,
-``a.b=value`` sets an existing key (a misspelt key is an error naming the valid ones), ``+a.b=value``
-adds a new key, ``~a.b`` removes one. Values are parsed by OmegaConf like Hydra's (``1e-3``, ``[1, 2]``, ``true``).
+Overrides follow Hydra's syntax: ``task=drive`` and ``curriculum=<name>`` pick config-group files (or name
+a YAML file anywhere: ``task=path/to/my_task.yaml``), ``a.b=value`` sets an existing key (a misspelt key is
+an error naming the valid ones), ``+a.b=value`` adds a new key, ``~a.b`` removes one. Values are parsed by
+OmegaConf like Hydra's (``1e-3``, ``[1, 2]``, ``true``).
 """
 
 from __future__ import annotations
 
 import copy
+import os
 from dataclasses import asdict, fields
 from pathlib import Path
 from typing import Any
@@ -15,11 +17,11 @@ from typing import Any
 import yaml
 from omegaconf import OmegaConf
 
+from umv_lab.cli.options import Command, Option, split_options  # noqa: F401  (split_options: umv robot)
 from umv_lab.config.paths import CURRICULA_DIR, LOGS_DIR, TASKS_DIR
 from umv_lab.errors import ConfigError, did_you_mean
 from umv_lab.sim.config import SimCfg
 
-GROUPS = ("task", "curriculum", "resume")
 RUN_DEFAULTS: dict[str, Any] = {
     "logdir": str(LOGS_DIR),  # runs go to <logdir>/<task>/<time>
     "run_name": None,
@@ -43,7 +45,19 @@ def _read_yaml(path: Path) -> dict[str, Any]:
     return data or {}
 
 
-def _pick(directory: Path, name: str, group: str) -> Path:
+def is_file_name(name: str) -> bool:
+    """Whether a task or curriculum is named by its file (``*.yaml``, ``*.yml`` or a path with a directory)."""
+    return name.endswith((".yaml", ".yml")) or "/" in name or os.sep in name
+
+
+def _pick(directory: Path, name: str, group: str, relative_to: Path | None = None) -> Path:
+    """The file of ``name``: ``<directory>/<name>.yaml``, or ``name`` itself when it is a file name (a relative
+    one taken from ``relative_to``, else from the working directory)."""
+    if is_file_name(name):
+        path = Path(name) if relative_to is None or Path(name).is_absolute() else relative_to / name
+        if not path.is_file():
+            raise ConfigError(f"{group} file '{path}' does not exist")
+        return path
     names = available(directory)
     if name not in names:
         raise ConfigError(f"unknown {group} '{name}'{did_you_mean(name, names)}; valid: {', '.join(names)}")
@@ -58,18 +72,33 @@ def _merged(base: dict[str, Any], update: dict[str, Any]) -> dict[str, Any]:
     return out
 
 
-def task_spec(task: str, _seen: tuple[str, ...] = ()) -> dict[str, Any]:
-    """The task file of ``task``; a file with ``base: <task>`` holds only what differs from that task."""
-    if task in _seen:
-        raise ConfigError(f"task {task}: circular base chain {' -> '.join((*_seen, task))}")
-    spec = _read_yaml(_pick(TASKS_DIR, task, "task"))
+def task_spec(task: str, _seen: tuple[Path, ...] = (), _relative_to: Path | None = None) -> dict[str, Any]:
+    """The task file of ``task`` (a name in ``tasks/`` or a YAML file's path); a file with ``base: <task>``
+    holds only what differs from that task (a relative ``base`` path is taken from the file's directory).
+    ``name`` is the file's own (default: the file's stem), never its base's."""
+    path = _pick(TASKS_DIR, task, "task", _relative_to)
+    if path.resolve() in _seen:
+        chain = " -> ".join(p.stem for p in (*_seen, path.resolve()))
+        raise ConfigError(f"task {task}: circular base chain {chain}")
+    spec = _read_yaml(path)
+    if not isinstance(spec, dict):
+        raise ConfigError(f"task file '{path}' must hold a mapping, got {type(spec).__name__}")
+    curriculum = (spec.get("defaults") or {}).get("curriculum")
+    if isinstance(curriculum, str) and is_file_name(curriculum) and not Path(curriculum).is_absolute():
+        spec["defaults"]["curriculum"] = str(path.parent / curriculum)  # beside the task file
     base = spec.pop("base", None)
-    return _merged(task_spec(base, (*_seen, task)), spec) if base else spec
+    name = spec.get("name", path.stem)
+    merged = _merged(task_spec(str(base), (*_seen, path.resolve()), path.parent), spec) if base else spec
+    merged["name"] = name
+    return merged
 
 
 def compose_task(task: str, curriculum: str | None = None) -> dict[str, Any]:
     """The full configuration of ``task`` with its (or the given) curriculum, before overrides."""
     spec = task_spec(task)
+    missing = [k for k in ("formulation", "env", "agent") if k not in spec]
+    if missing:
+        raise ConfigError(f"task {task}: missing {', '.join(missing)} (give them, or base: <task> to start from one)")
     curriculum = curriculum or (spec.get("defaults") or {}).get("curriculum") or "none"
     terms = _read_yaml(_pick(CURRICULA_DIR, curriculum, "curriculum"))
     sim = asdict(SimCfg())
@@ -83,7 +112,7 @@ def compose_task(task: str, curriculum: str | None = None) -> dict[str, Any]:
     env = copy.deepcopy(spec["env"])
     env["curriculum"] = terms
     return {
-        "task": spec.get("name", task),
+        "task": spec["name"],
         "formulation": spec["formulation"],
         "description": spec.get("description", ""),
         "curriculum": curriculum,
@@ -163,18 +192,6 @@ def _checked(key: str, old: Any, value: Any) -> Any:
     return value
 
 
-def positive(command: str, name: str, value: Any, kind: type = int) -> int | float:
-    """A command option ``value`` (text or number) as a positive ``kind`` (int or float), or a one-line error."""
-    words = "a positive integer" if kind is int else "a positive number"
-    try:
-        number = kind(str(value).strip()) if not isinstance(value, bool) else None
-    except ValueError:
-        number = None
-    if number is None or number <= 0:
-        raise ConfigError(f"{command}: {name} must be {words}, got '{value}'")
-    return number
-
-
 def apply_overrides(cfg: dict[str, Any], overrides: list[str]) -> dict[str, Any]:
     """Apply ``key=value`` / ``+key=value`` / ``~key`` overrides to ``cfg`` in place."""
     for ov in overrides:
@@ -195,42 +212,39 @@ def apply_overrides(cfg: dict[str, Any], overrides: list[str]) -> dict[str, Any]
     return cfg
 
 
-def split_options(args: list[str], defaults: dict[str, Any]) -> tuple[dict[str, Any], list[str]]:
-    """Pull the ``name=value`` arguments whose name is a key of ``defaults`` (a command's own options);
-    returns the options (defaults filled in) and the remaining arguments (config overrides)."""
-    opts = dict(defaults)
-    rest: list[str] = []
-    for a in args:
-        key = a.split("=", 1)[0]
-        if "=" in a and key in opts:
-            opts[key] = a.split("=", 1)[1]
-        else:
-            rest.append(a)
-    return opts, rest
+TRAIN_OPTIONS = Command(
+    "train",
+    (
+        Option("task", help="a task name (tasks/<name>.yaml) or the path of a task YAML file"),
+        Option("curriculum", help="a curriculum name (curricula/<name>.yaml) or a YAML path [default: the task's]"),
+        Option("resume", help="a run directory to continue (its config.yaml, then the overrides)"),
+        Option(
+            "env.num_envs",
+            "int",
+            help="environments (per process under torchrun) [default: the task's]",
+            aliases=("num_envs",),
+            override=True,
+        ),
+    ),
+    overrides=True,
+    usage="train task=<name|file.yaml> | resume=<run dir> [options] [overrides]",
+)
 
 
-def parse_cli(args: list[str]) -> tuple[dict[str, str], list[str]]:
-    """Split CLI arguments into group selections (``task=``, ``curriculum=``, ``resume=``) and overrides."""
-    found, rest = split_options(args, dict.fromkeys(GROUPS))
-    return {k: v for k, v in found.items() if v is not None}, rest
-
-
-def load_run_config(args: list[str], need_task: bool = True) -> dict[str, Any]:
-    """Configuration for a command: from ``resume=<run dir>`` or ``task=<name>``, then overrides."""
-    groups, overrides = parse_cli(args)
-    if "resume" in groups:
-        run_dir = Path(groups["resume"])
+def load_run_config(args: list[str]) -> dict[str, Any]:
+    """Configuration for ``umv train``: from ``resume=<run dir>`` or ``task=<name | file.yaml>``, then overrides."""
+    opts, overrides = TRAIN_OPTIONS.parse(args)
+    if opts["resume"]:
+        run_dir = Path(opts["resume"])
         path = run_dir / "config.yaml"
         if not path.is_file():
             raise ConfigError(f"resume: '{run_dir}' is not a run directory (no config.yaml there)")
         cfg = _read_yaml(path)
         cfg["run"]["resume_dir"] = str(run_dir)
-    elif "task" in groups:
-        cfg = compose_task(groups["task"], groups.get("curriculum"))
-    elif need_task:
-        raise ConfigError(f"missing task=<name>; valid: {', '.join(available_tasks())}")
+    elif opts["task"]:
+        cfg = compose_task(opts["task"], opts["curriculum"])
     else:
-        return {}
+        raise ConfigError(f"missing task=<name | file.yaml>; valid names: {', '.join(available_tasks())}")
     return apply_overrides(cfg, overrides)
 
 

@@ -1,10 +1,10 @@
 """``umv eval checkpoint=<run dir|model.pt|untrained:<task>> [options] [overrides]``.
 
-Twist policies (drive): ``num_envs=50 seconds=8 out=<file.json>``: tracking errors on a command grid.
+Twist policies (drive): ``env.num_envs=50 seconds=8 out=<file.json>``: tracking errors on a command grid.
 Waypoint policies (jump, multi_jump): ``suite=ablation|courses|laps repeats=<n> seconds=<s> out=<dir>``:
 the jump ablation (``heights=0,0.4,... gaps=0,0.2,... variants=JumpUp,JumpGap,...``), the table courses
 driven along waypoint lists, or laps of an oval with two 75 cm tables (consecutive jumps without a reset);
-``out`` receives ``<suite>.json`` and, for the ablation, ``jump_ablation.png``.
+``out`` receives ``<suite>.json`` and, for the ablation, ``jump_ablation.png``. ``umv eval --help`` lists the options.
 """
 
 from __future__ import annotations
@@ -13,38 +13,57 @@ import json
 from pathlib import Path
 from typing import Any
 
-from umv_lab.config.loader import parse_cli, positive, split_options
+from umv_lab.cli.options import Command, Option
 from umv_lab.errors import ConfigError
 
-OPTIONS = ("checkpoint", "num_envs", "seconds", "out", "suite", "repeats", "heights", "gaps", "variants")
+SUITES = ("ablation", "courses", "laps")
+OPTIONS = Command(
+    "eval",
+    (
+        Option("checkpoint", help="a run directory, a model_<it>.pt or untrained:<task>"),
+        Option(
+            "env.num_envs",
+            "int",
+            help="twist: environments, a multiple of the 25 grid cells [default 50]",
+            aliases=("num_envs",),
+            positive=True,
+        ),
+        Option(
+            "seconds",
+            "float",
+            positive=True,
+            help="simulated time [default: twist 8, ablation 8, courses 25, laps 180]",
+        ),
+        Option("out", help="twist: a JSON file; waypoint: a directory for <suite>.json (and the ablation's plot)"),
+        Option("suite", help="waypoint: which evaluation [default ablation]", choices=SUITES),
+        Option(
+            "repeats",
+            "int",
+            positive=True,
+            help="waypoint: episodes per point [default: ablation 20, courses 4, laps 8]",
+        ),
+        Option("heights", "floats", help="ablation: table heights [m] [default 0-1.6 every 0.2]"),
+        Option("gaps", "floats", help="ablation: gaps [m] between two 40 cm tables [default 0-1 every 0.2]"),
+        Option("variants", "strs", help="ablation: JumpUp, JumpDown, JumpUpDown, JumpGap [default all]"),
+    ),
+    overrides=True,
+    usage="eval checkpoint=<run dir|model.pt|untrained:<task>> [options] [overrides]",
+)
+GRID_CELLS = 25  # twist: the speeds x yaw rates of umv_lab.eval.tracking
 
 
 def _formulation_of(checkpoint: str) -> str:
     """The formulation of a checkpoint's task, read from its configuration without building anything."""
-    from umv_lab.config.loader import compose_task
-    from umv_lab.rl.checkpoints import resolve_checkpoint
-    from umv_lab.rl.policy import run_config_of
+    from umv_lab.rl.policy import checkpoint_config
 
-    if checkpoint.startswith("untrained:"):
-        return compose_task(checkpoint.split(":", 1)[1])["formulation"]
-    return run_config_of(resolve_checkpoint(checkpoint))["formulation"]
-
-
-def _floats(text: str | None) -> tuple[float, ...] | None:
-    return None if text is None else tuple(float(x) for x in text.split(",") if x)
+    return checkpoint_config(checkpoint)[0]["formulation"]
 
 
 def run_eval(args: list[str]) -> int:
     """Dispatch on the checkpoint's formulation: tracking (twist) or jump evaluations (waypoint)."""
-    opts, rest = split_options(args, dict.fromkeys(OPTIONS))
-    groups, overrides = parse_cli(rest)
-    if groups:
-        raise ConfigError(f"eval: {', '.join(groups)}= is not an eval option; use checkpoint=<run dir>")
+    opts, overrides = OPTIONS.parse(args)
     if not opts["checkpoint"]:
         raise ConfigError("eval: missing checkpoint=<run dir | model_<it>.pt | untrained:<task>>")
-    for name, kind in (("num_envs", int), ("repeats", int), ("seconds", float)):
-        if opts[name] is not None:
-            opts[name] = positive("eval", name, opts[name], kind)
     formulation = _formulation_of(opts["checkpoint"])
     if formulation == "waypoint":
         return _run_waypoint(opts, overrides)
@@ -57,9 +76,11 @@ def _run_twist(opts: dict[str, Any], overrides: list[str]) -> int:
     from umv_lab.eval.tracking import evaluate_tracking
     from umv_lab.rl.policy import load_trained
 
-    overrides = [f"env.num_envs={int(opts['num_envs'] or 50)}", *overrides]
-    _, env, actor = load_trained(opts["checkpoint"], overrides)
-    result = evaluate_tracking(env, actor, seconds=float(opts["seconds"] or 8))
+    n = opts["env.num_envs"] or 50
+    if n % GRID_CELLS:
+        raise ConfigError(f"eval: env.num_envs ({n}) must be a multiple of the grid's {GRID_CELLS} commands")
+    _, env, actor = load_trained(opts["checkpoint"], [f"env.num_envs={n}", *overrides])
+    result = evaluate_tracking(env, actor, seconds=opts["seconds"] or 8.0)
     print(f"tracking error |v_x - v_c| [m/s] / |w_z - w_c| [rad/s] of {opts['checkpoint']}")
     print(result.table())
     summary = result.summary()
@@ -84,34 +105,32 @@ def _run_waypoint(opts: dict[str, Any], overrides: list[str]) -> int:
     from umv_lab.rl.policy import load_trained
 
     suite = opts["suite"] or "ablation"
-    if suite not in ("ablation", "courses", "laps"):
-        raise ConfigError(f"eval: unknown suite '{suite}'; valid: ablation, courses, laps")
-    if opts["num_envs"]:
+    if opts["env.num_envs"]:
         raise ConfigError("eval: waypoint suites size the batch themselves; use repeats=<episodes per point>")
     if suite == "ablation":
-        variants = tuple(opts["variants"].split(",")) if opts["variants"] else jump_ablation.VARIANTS
+        variants = tuple(opts["variants"] or jump_ablation.VARIANTS)
         try:
             points = jump_ablation.grid(
-                _floats(opts["heights"]) or jump_ablation.DEFAULT_HEIGHTS,
-                _floats(opts["gaps"]) or jump_ablation.DEFAULT_GAPS,
+                tuple(opts["heights"] or jump_ablation.DEFAULT_HEIGHTS),
+                tuple(opts["gaps"] or jump_ablation.DEFAULT_GAPS),
                 variants,
             )
         except ValueError as e:
             raise ConfigError(f"eval: {e}") from None
-        cells, repeats = len(points), int(opts["repeats"] or 20)
+        cells, repeats = len(points), opts["repeats"] or 20
     elif suite == "courses":
-        cells, repeats = len(waypoints.COURSES) * len(waypoints.APPROACH_DEG), int(opts["repeats"] or 4)
+        cells, repeats = len(waypoints.COURSES) * len(waypoints.APPROACH_DEG), opts["repeats"] or 4
     else:
-        cells, repeats = 1, int(opts["repeats"] or 8)
+        cells, repeats = 1, opts["repeats"] or 8
     _, env, actor = load_trained(opts["checkpoint"], [f"env.num_envs={cells * repeats}", *overrides])
     if suite == "ablation":
-        result = jump_ablation.evaluate_jump_ablation(env, actor, points, seconds=float(opts["seconds"] or 8))
+        result = jump_ablation.evaluate_jump_ablation(env, actor, points, seconds=opts["seconds"] or 8.0)
         print(f"jump ablation success rates of {opts['checkpoint']}")
     elif suite == "courses":
-        result = waypoints.evaluate_courses(env, actor, seconds=float(opts["seconds"] or 25))
+        result = waypoints.evaluate_courses(env, actor, seconds=opts["seconds"] or 25.0)
         print(f"table courses of {opts['checkpoint']}: success (waypoints reached, time to the last, jumps)")
     else:
-        seconds = float(opts["seconds"] or 180)
+        seconds = opts["seconds"] or 180.0
         result = waypoints.evaluate_courses(env, actor, (waypoints.LAPS,), (0.0,), seconds=seconds)
         print(f"laps of {opts['checkpoint']}: success (waypoints reached, time to the last, jumps)")
     print(result.table())

@@ -1,5 +1,6 @@
 """``umv export <run dir | model_<it>.pt> [out=<run dir>/<task>.onnx] [overwrite=false] [samples=10000] [tol=1e-5]
-[overrides]``: an existing file (the shipped ``export/<task>.onnx`` too) is replaced only with ``overwrite=true``."""
+[overrides]``: an existing file (the shipped ``export/<task>.onnx`` too) is replaced only with ``overwrite=true``
+(``umv export --help`` lists the options)."""
 
 from __future__ import annotations
 
@@ -8,10 +9,28 @@ import io
 from pathlib import Path
 from typing import Any
 
-from umv_lab.config.loader import split_options
+from umv_lab.cli.options import Command, Option
 from umv_lab.errors import ConfigError
 
-OPTIONS = {"checkpoint": None, "out": None, "overwrite": "false", "samples": "10000", "tol": "1e-5"}
+OPTIONS = Command(
+    "export",
+    (
+        Option("checkpoint", help="a run directory or a model_<it>.pt (or given bare, first)", positional=True),
+        Option("out", help="the ONNX file [default: <run dir>/<task>.onnx]"),
+        Option("overwrite", "bool", False, "replace an existing out file"),
+        Option("samples", "int", 10_000, "random observations of the parity check", positive=True),
+        Option("tol", "float", 1e-5, "parity tolerance on the actions", positive=True),
+        Option(
+            "env.num_envs",
+            "int",
+            help="environments built to read the layouts [default 1]",
+            aliases=("num_envs",),
+            override=True,
+        ),
+    ),
+    overrides=True,
+    usage="export <run dir | model_<it>.pt> [options] [overrides]",
+)
 
 
 def export_policy(cfg: dict[str, Any], env: Any, actor: Any, checkpoint: str, out: str | Path) -> Path:
@@ -37,22 +56,14 @@ def verify_export(path: str | Path, env: Any, actor: Any, num_samples: int = 10_
     )
 
 
-def _parse(args: list[str]) -> tuple[dict[str, str | None], list[str]]:
-    opts, rest = split_options(args, OPTIONS)
-    positional = [a for a in rest if "=" not in a and not a.startswith("~")]
-    if positional and opts["checkpoint"] is None:  # `umv export <run dir>`
-        opts["checkpoint"] = positional[0]
-        rest.remove(positional[0])
+def _parse(args: list[str]) -> tuple[dict[str, Any], list[str]]:
+    opts, rest = OPTIONS.parse(args)
     if not opts["checkpoint"]:
         raise ConfigError("missing checkpoint: umv export <run dir | model_<it>.pt> [out=<file.onnx>]")
-    flag = str(opts["overwrite"]).lower()
-    if flag not in ("true", "false"):
-        raise ConfigError(f"export: overwrite must be true or false, got '{opts['overwrite']}'")
-    opts["overwrite"] = flag == "true"
     return opts, rest
 
 
-def _destination(opts: dict[str, str | None]) -> Path:
+def _destination(opts: dict[str, Any]) -> Path:
     """``out=``, or ``<task>.onnx`` in the checkpoint's run directory; an existing file needs ``overwrite=true``."""
     from umv_lab.rl.checkpoints import resolve_checkpoint, run_dir_of
     from umv_lab.rl.policy import run_config_of
@@ -87,6 +98,6 @@ def run_export(args: list[str]) -> int:
         f"task {meta['task']} ({meta['formulation']}): obs {meta['obs_dim']} -> actions {meta['action_dim']} "
         f"{meta['joint_names']}; policy dt {meta['policy_dt']} s, decimation {meta['decimation']}"
     )
-    result = verify_export(path, env, actor, int(opts["samples"]), float(opts["tol"]))
+    result = verify_export(path, env, actor, opts["samples"], opts["tol"])
     print(result.line())
     return 0 if result.ok else 1

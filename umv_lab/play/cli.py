@@ -1,5 +1,6 @@
-"""``umv play checkpoint=<run dir|model.pt> | policy=<file.onnx> [task=<name>] [num_envs=16] [seconds=20]
-[record=<file.rrd|file.npz>] [record_envs=2] [overrides]``: run a policy and print episode metrics."""
+"""``umv play checkpoint=<run dir|model.pt> | policy=<file.onnx> [task=<name|file.yaml>] [env.num_envs=16]
+[seconds=20] [record=<file.rrd|file.npz>] [record_envs=2] [evaluation=false] [overrides]``: run a policy and print
+episode metrics (``umv play --help`` lists the options)."""
 
 from __future__ import annotations
 
@@ -9,36 +10,44 @@ import io
 from pathlib import Path
 from typing import Any
 
-from umv_lab.config.loader import positive, split_options
+from umv_lab.cli.options import Command, Option
 from umv_lab.errors import ConfigError
 
-OPTIONS: dict[str, str | None] = {
-    "checkpoint": None,
-    "policy": None,
-    "task": None,
-    "num_envs": "16",
-    "seconds": "20",
-    "record": None,
-    "record_envs": "2",
-}
+OPTIONS = Command(
+    "play",
+    (
+        Option("checkpoint", help="a run directory, a model_<it>.pt or untrained:<task>"),
+        Option("policy", help="an ONNX file written by umv export (instead of checkpoint=)"),
+        Option("task", help="the task of policy= (default: the one in its metadata): a name or a YAML file"),
+        Option("env.num_envs", "int", 16, "environments", aliases=("num_envs",), positive=True),
+        Option("seconds", "float", 20.0, "simulated time", positive=True),
+        Option("record", help="record the first record_envs envs to a .rrd (rerun) or .npz file"),
+        Option("record_envs", "int", 2, "environments recorded", positive=True),
+        Option(
+            "evaluation",
+            "bool",
+            False,
+            "evaluation mode: no curriculum, pushes or time-outs, every termination on (as umv eval)",
+        ),
+    ),
+    overrides=True,
+    usage="play checkpoint=<run dir|model.pt> | policy=<file.onnx> [options] [overrides]",
+)
 RECORD_SUFFIXES = (".rrd", ".npz")
 
 
-def parse_play_args(args: list[str]) -> tuple[dict[str, str | None], list[str]]:
+def parse_play_args(args: list[str]) -> tuple[dict[str, Any], list[str]]:
     """Split play options from config overrides and validate them."""
-    opts, rest = split_options(args, OPTIONS)
+    opts, rest = OPTIONS.parse(args)
     if bool(opts["checkpoint"]) == bool(opts["policy"]):
         raise ConfigError("give exactly one of checkpoint=<run dir | model_<it>.pt> or policy=<file.onnx>")
     if opts["checkpoint"] and opts["task"]:
         raise ConfigError("task= applies to policy=<file.onnx> only; a checkpoint's task comes from its run")
-    for key in ("num_envs", "record_envs"):
-        positive("play", key, opts[key])
-    positive("play", "seconds", opts["seconds"], float)
     if opts["record"]:
         if Path(opts["record"]).suffix not in RECORD_SUFFIXES:
             raise ConfigError(f"record= must end in {' or '.join(RECORD_SUFFIXES)}, got '{opts['record']}'")
-        if int(opts["record_envs"]) > int(opts["num_envs"]):
-            raise ConfigError(f"record_envs ({opts['record_envs']}) exceeds num_envs ({opts['num_envs']})")
+        if opts["record_envs"] > opts["env.num_envs"]:
+            raise ConfigError(f"record_envs ({opts['record_envs']}) exceeds env.num_envs ({opts['env.num_envs']})")
         if Path(opts["record"]).suffix == ".rrd" and importlib.util.find_spec("rerun") is None:
             raise ConfigError(
                 "rerun is not installed here: record=<file>.npz, then build the .rrd elsewhere with umv replay"
@@ -50,7 +59,7 @@ def _torch_setup(opts: dict[str, Any], overrides: list[str]) -> tuple[dict, Any,
     from umv_lab.rl.policy import act, load_trained
 
     with contextlib.redirect_stdout(io.StringIO()):  # rsl-rl prints its models
-        cfg, env, actor = load_trained(opts["checkpoint"], [f"env.num_envs={opts['num_envs']}", *overrides])
+        cfg, env, actor = load_trained(opts["checkpoint"], [f"env.num_envs={opts['env.num_envs']}", *overrides])
     n = env.num_envs
     return cfg, env, lambda obs: act(actor, obs, n)
 
@@ -82,9 +91,9 @@ def _onnx_setup(opts: dict[str, Any], overrides: list[str]) -> tuple[dict, Any, 
     policy = OnnxPolicy(path)
     task = opts["task"] or policy.metadata.get("task")
     if not task:
-        raise ConfigError(f"'{path}' names no task in its metadata; give task=<name>")
+        raise ConfigError(f"'{path}' names no task in its metadata; give task=<name | file.yaml>")
     cfg = compose_task(task)
-    env = build_env(cfg, [f"env.num_envs={opts['num_envs']}", *overrides])
+    env = build_env(cfg, [f"env.num_envs={opts['env.num_envs']}", *overrides])
     check_layout(policy.metadata, env)
     return cfg, env, policy
 
@@ -96,12 +105,15 @@ def run_play(args: list[str]) -> int:
 
     opts, overrides = parse_play_args(args)
     cfg, env, policy = (_onnx_setup if opts["policy"] else _torch_setup)(opts, overrides)
+    if opts["evaluation"]:
+        env.set_evaluation_mode()
     recorder = None
     if opts["record"]:
-        recorder = EpisodeRecorder(env, list(range(int(opts["record_envs"]))), task=cfg["task"])
+        recorder = EpisodeRecorder(env, list(range(opts["record_envs"])), task=cfg["task"])
     source = opts["policy"] or opts["checkpoint"]
-    print(f"playing {source} on task {cfg['task']} ({env.num_envs} envs, {opts['seconds']} s, {env.device})")
-    result = play(env, policy, float(opts["seconds"]), recorder)
+    mode = ", evaluation mode" if opts["evaluation"] else ""
+    print(f"playing {source} on task {cfg['task']} ({env.num_envs} envs, {opts['seconds']:g} s, {env.device}{mode})")
+    result = play(env, policy, opts["seconds"], recorder)
     print(result.table())
     print(result.json_line())
     if recorder is not None:

@@ -1,11 +1,24 @@
-"""``umv replay <episode.npz> [out=<file.rrd>] [snapshot=<file.png>] [env=<index>]``: build a rerun recording."""
+"""``umv replay <episode.npz> [out=<file.rrd>] [snapshot=<file.png>] [env=<index>]``: build a rerun recording
+(``umv replay --help`` lists the options)."""
 
 from __future__ import annotations
 
 from pathlib import Path
 
+from umv_lab.cli.options import Command, Option
 from umv_lab.errors import ConfigError
 from umv_lab.replay.episode import Episode
+
+OPTIONS = Command(
+    "replay",
+    (
+        Option("episode", help="an episode .npz written by umv play record=<file.npz>", positional=True),
+        Option("out", help="the .rrd file [default: the episode's name with .rrd]"),
+        Option("snapshot", help="also render a matplotlib snapshot to this .png"),
+        Option("env", "int", help="the recorded env of the snapshot [default: the first]"),
+    ),
+    usage="replay <episode.npz> [options]",
+)
 
 
 def save_recording(episode: Episode, path: str | Path) -> Path:
@@ -22,18 +35,7 @@ def save_recording(episode: Episode, path: str | Path) -> Path:
 
 def run_replay(args: list[str]) -> int:
     """Build ``out`` (default: the episode's name with ``.rrd``) and optionally a matplotlib snapshot."""
-    opts: dict[str, str | None] = {"episode": None, "out": None, "snapshot": None, "env": None}
-    for a in args:
-        key = a.split("=", 1)[0]
-        if "=" in a and key in opts:
-            opts[key] = a.split("=", 1)[1]
-        elif "=" not in a and opts["episode"] is None:
-            opts["episode"] = a
-        else:
-            raise ConfigError(
-                f"unknown argument '{a}'; usage: umv replay <episode.npz> [out=<file.rrd>] "
-                "[snapshot=<file.png>] [env=<index>]"
-            )
+    opts, _ = OPTIONS.parse(args)
     if not opts["episode"]:
         raise ConfigError("missing episode: umv replay <episode.npz> [out=<file.rrd>]")
     src = Path(opts["episode"])
@@ -50,6 +52,6 @@ def run_replay(args: list[str]) -> int:
     if opts["snapshot"]:
         from umv_lab.replay.snapshot import render_snapshot
 
-        env = int(opts["env"]) if opts["env"] is not None else int(episode.meta["env_ids"][0])
+        env = opts["env"] if opts["env"] is not None else int(episode.meta["env_ids"][0])
         print(f"wrote {render_snapshot(episode, opts['snapshot'], env_id=env)}")
     return 0
