@@ -264,3 +264,23 @@ def test_evaluation_switches_of_the_managers():
     assert not tm.enabled["a"] and cm.logs() == {}, "a disabled curriculum changes nothing"
     tm.enable_all()
     assert tm.enabled["a"] and tm.compute().sum() == 48
+
+
+def test_terms_are_found_by_module_and_attribute():
+    from umv_lab.mdp.rewards import yaw_rate_l1
+
+    rm = RewardManager(StandIn(), {"own": {"func": "umv_lab.mdp.rewards:yaw_rate_l1", "weight": 1.0}})
+    assert rm.terms[0].func is yaw_rate_l1 and rm.terms[0].func_name == "umv_lab.mdp.rewards:yaw_rate_l1"
+    rm = RewardManager(StandIn(), {"own": {"func": f"{__name__}:_reward", "weight": 1.0, "params": {"gain": 2.0}}})
+    assert torch.equal(rm.compute(1.0), StandIn().x * 2.0)
+    for func, message in (
+        ("no_such_module_xyz:f", "cannot import module 'no_such_module_xyz' for reward term 'no_such_module_xyz:f'"),
+        ("umv_lab.mdp.rewards:yaw_rate_l2", "has no attribute 'yaw_rate_l2' for reward term"),
+        ("umv_lab.mdp.rewards:torch", "is a module, not a function or class"),
+        (":f", "must be <module>:<attribute>"),
+    ):
+        with pytest.raises(ConfigError, match=message) as e:
+            RewardManager(StandIn(), {"own": {"func": func, "weight": 1.0}})
+        assert str(e.value).startswith("rewards.own: ") and "\n" not in str(e.value)
+    with pytest.raises(ConfigError, match="unknown parameter 'gian'"):  # parameters are checked as for named terms
+        RewardManager(StandIn(), {"own": {"func": f"{__name__}:_reward", "weight": 1.0, "params": {"gian": 2.0}}})

@@ -3,18 +3,20 @@
 A term is a function ``func(env, **params)`` or a class ``Cls(env, **params)`` whose instances are
 called as ``term(env)`` and may define ``reset(env_mask)``. Terms register under a kind
 (``action``, ``observation``, ``reward``, ``termination``, ``event``, ``command``, ``curriculum``) and a name;
-configs refer to them by that name and are checked against the signature when a manager is built.
+configs refer to them by that name, or by ``package.module:attribute`` (a term of the user's own, imported and
+not registered), and are checked against the signature when a manager is built.
 """
 
 from __future__ import annotations
 
+import importlib
 import inspect
 import types
 import typing
 from collections.abc import Callable
 from typing import Any
 
-from umv_lab.errors import ConfigError, did_you_mean
+from umv_lab.errors import ConfigError, did_you_mean, first_line
 
 KINDS = ("action", "observation", "reward", "termination", "event", "command", "curriculum")
 _REGISTRY: dict[str, dict[str, Callable]] = {k: {} for k in KINDS}
@@ -42,13 +44,43 @@ def registered(kind: str) -> dict[str, Callable]:
     return _REGISTRY[kind]
 
 
+def import_term(kind: str, path: str, where: str) -> Callable:
+    """The term ``module:attribute`` (``my_pkg.my_terms:my_reward``), imported; a one-line ConfigError naming what
+    was tried if the module cannot be imported or lacks the attribute."""
+    module_name, _, attr = path.partition(":")
+    if not module_name or not attr:
+        raise ConfigError(f"{where}: {kind} term '{path}' must be <module>:<attribute> or a registered name")
+    try:
+        module = importlib.import_module(module_name)
+    except Exception as e:  # ImportError, or an error raised while the user's module runs
+        raise ConfigError(
+            f"{where}: cannot import module '{module_name}' for {kind} term '{path}': {type(e).__name__}: "
+            f"{first_line(e)} (is its directory on sys.path / PYTHONPATH?)"
+        ) from None
+    obj = getattr(module, attr, None)
+    if obj is None:
+        public = [n for n in dir(module) if not n.startswith("_")]
+        raise ConfigError(
+            f"{where}: module '{module_name}' ({getattr(module, '__file__', '?')}) has no attribute '{attr}' "
+            f"for {kind} term '{path}'{did_you_mean(attr, public)}"
+        )
+    if not callable(obj):
+        raise ConfigError(f"{where}: {kind} term '{path}' is a {type(obj).__name__}, not a function or class")
+    return obj
+
+
 def lookup(kind: str, name: str, where: str) -> Callable:
-    """The term ``name`` of ``kind``; a ConfigError naming the valid ones if it does not exist."""
+    """The term ``name`` of ``kind``: a registered name, or ``module:attribute`` (:func:`import_term`); a
+    ConfigError naming the valid ones if it does not exist."""
+    if not isinstance(name, str):
+        raise ConfigError(f"{where}: 'func' must be a term name or <module>:<attribute>, got {name!r}")
+    if ":" in name:
+        return import_term(kind, name, where)
     terms = registered(kind)
     if name not in terms:
         raise ConfigError(
             f"{where}: unknown {kind} term '{name}'{did_you_mean(name, sorted(terms))}; "
-            f"valid: {', '.join(sorted(terms))}"
+            f"valid: {', '.join(sorted(terms))}, or <module>:<attribute>"
         )
     return terms[name]
 
