@@ -242,6 +242,55 @@ def test_the_first_success_survives_a_state_dict_round_trip(tmp_path):
     assert resumed.task_state.state_dict() == saved
 
 
+def test_a_termination_threshold_ramps_between_two_iterations():
+    env = StandIn()  # x = 0, 1, ..., 5
+    env.learning_iteration = 0
+    env.termination_manager = tm = TerminationManager(
+        env, {"high": {"func": "test_above", "params": {"threshold": 9.0}, "enabled": False}}
+    )
+    ramp = {"term": "high", "param": "threshold", "start": 4.5, "end": 2.5, "from_iteration": 10, "to_iteration": 20}
+    cm = CurriculumManager(env, {"ramp": {"func": "termination_param_ramp", "params": ramp}})
+    mask = torch.ones(env.num_envs, dtype=torch.bool)
+    # (iteration, logged threshold, enabled, envs the term ends)
+    for it, value, enabled, ended in (
+        (5, 4.5, False, []),
+        (10, 4.5, True, [5]),
+        (15, 3.5, True, [4, 5]),
+        (20, 2.5, True, [3, 4, 5]),
+        (40, 2.5, True, [3, 4, 5]),
+    ):
+        env.learning_iteration = it
+        cm.compute(mask)
+        assert cm.logs()["Curriculum/ramp"] == pytest.approx(value), it
+        assert tm.term("high").params["threshold"] == pytest.approx(value) and tm.enabled["high"] == enabled
+        assert tm.compute().nonzero().flatten().tolist() == ended, it
+
+
+def test_a_reward_weight_switches_after_the_first_success():
+    from types import SimpleNamespace
+
+    env = StandIn()
+    env.learning_iteration = 0
+    env.reward_manager = rm = RewardManager(env, {"style": {"func": "test_signal", "weight": 0.0}})
+    successes = _Successes(env.num_envs)
+    env.command_manager = SimpleNamespace(term=lambda name: successes)
+    params = {"term": "style", "weight": -0.5, "command": "goal", "after_iterations": 2, "threshold": 0.5}
+    cm = CurriculumManager(env, {"switch": {"func": "reward_weight_after_success", "params": params}})
+    mask = torch.ones(env.num_envs, dtype=torch.bool)
+    successes.values[1] = 0.5  # not above the threshold: no success
+    for it in range(4):
+        env.learning_iteration = it
+        cm.compute(mask)
+    assert cm.logs()["Curriculum/switch"] == 0.0 and env.graph_invalidations == 0
+    successes.values[3] = 1.0  # first success at iteration 4, switch from iteration 6
+    for it, weight in ((4, 0.0), (5, 0.0), (6, -0.5), (9, -0.5)):
+        env.learning_iteration = it
+        cm.compute(mask)
+        assert cm.logs()["Curriculum/switch"] == weight, it
+    assert env.graph_invalidations == 1
+    assert torch.allclose(rm.compute(0.02), env.x * -0.5 * 0.02)
+
+
 def test_evaluation_switches_of_the_managers():
     env = StandIn(n=50)
     em = EventManager(env, {"tick": {"func": "test_count", "mode": "interval", "interval_s": [0.1, 0.2]}})

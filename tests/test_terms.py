@@ -1,0 +1,63 @@
+"""Library terms that no task file evaluates yet (kept for the paper's coming tasks), each checked for its value."""
+
+from __future__ import annotations
+
+from types import SimpleNamespace
+
+import pytest
+import torch
+
+from umv_lab.mdp.events import randomize_pd_gains
+from umv_lab.mdp.rewards import contact_force_above, joint_power_l1
+
+
+def _stand_in(**parts) -> SimpleNamespace:
+    """The attributes the terms read, on the CPU (``tensor_cache`` holds their index tensors)."""
+    return SimpleNamespace(num_envs=3, device=torch.device("cpu"), tensor_cache={}, **parts)
+
+
+def test_contact_force_above_flags_any_listed_body_over_the_threshold():
+    bodies = ("bike", "head", "front_wheel", "rear_wheel")
+    peak = torch.tensor(
+        [
+            [351.0, 0.0, 900.0, 0.0],  # bike over 350 N
+            [100.0, 349.0, 5000.0, 5000.0],  # only the wheels, which are not listed
+            [0.0, 350.0, 0.0, 0.0],  # exactly at the threshold: not above it
+        ]
+    )
+    contacts = SimpleNamespace(peak=peak, column=bodies.index)
+    env = _stand_in(sim=SimpleNamespace(contacts=contacts))
+    assert contact_force_above(env, ["bike", "head"]).tolist() == [1.0, 0.0, 0.0]
+    assert contact_force_above(env, ["head"], threshold=300.0).tolist() == [0.0, 1.0, 1.0]
+    assert contact_force_above(env, ["rear_wheel"], threshold=1000.0).tolist() == [0.0, 1.0, 0.0]
+
+
+def test_joint_power_is_the_sum_of_absolute_torque_times_velocity():
+    actuated = ("q_s", "q_w", "q_h", "q_n")
+    joints = ("q_n", "q_yoll", "q_s", "q_h", "q_w")  # the robot's joint order differs from the actuators'
+    tau = torch.tensor([[1.0, -2.0, 3.0, -4.0], [0.0, 0.0, 0.0, 0.0], [-1.0, 1.0, -1.0, 1.0]])
+    vel = torch.tensor([[10.0, 99.0, 1.0, -2.0, 3.0], [5.0, 5.0, 5.0, 5.0, 5.0], [1.0, 0.0, 2.0, 3.0, -4.0]])
+    env = _stand_in(
+        sim=SimpleNamespace(actuator=SimpleNamespace(tau=tau, joint_names=actuated)),
+        robot=SimpleNamespace(joint_vel=vel, joint_index=joints.index),
+    )
+    # |tau * qd| per joint: q_s 1*1, q_w 2*3, q_h 3*2, q_n 4*10
+    assert joint_power_l1(env).tolist() == pytest.approx([53.0, 0.0, 2 + 4 + 3 + 1])
+    assert joint_power_l1(env, ["q_w", "q_n"]).tolist() == pytest.approx([46.0, 0.0, 5.0])
+
+
+def test_randomize_pd_gains_scales_stiffness_and_damping_independently(fresh_sim):
+    act = fresh_sim.actuator
+    env = _stand_in(sim=fresh_sim, randomizer=fresh_sim.randomizer)
+    mask = torch.tensor([True, False, True])
+    torch.manual_seed(3)
+    randomize_pd_gains(env, mask, scale=[0.8, 1.2])
+    assert torch.equal(act.kp[1], act.kp_nominal) and torch.equal(act.kd[1], act.kd_nominal), "world 1 is untouched"
+    scales = []
+    for gain, nominal in ((act.kp, act.kp_nominal), (act.kd, act.kd_nominal)):
+        has = nominal > 0  # the rear wheel is velocity-controlled: no stiffness
+        s = gain[mask][:, has] / nominal[has]
+        assert ((s >= 0.8 - 1e-6) & (s <= 1.2 + 1e-6)).all() and s.std() > 0.01, "drawn per world and actuator"
+        scales.append(gain[mask] / nominal.clamp(min=1e-9))
+    both = (act.kp_nominal > 0) & (act.kd_nominal > 0)
+    assert not torch.allclose(scales[0][:, both], scales[1][:, both]), "stiffness and damping are drawn apart"
