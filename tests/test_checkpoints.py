@@ -97,3 +97,37 @@ def test_eval_of_a_crafted_checkpoint_is_one_line_and_runs_nothing(tmp_path):
     assert "refused" in out.stderr and "Traceback" not in out.stderr
     assert len(out.stderr.strip().splitlines()) == 1
     assert not marker.exists()
+
+
+def test_a_training_started_in_the_background_still_saves_a_checkpoint_when_interrupted(tmp_path):
+    """A run launched by a non-interactive shell's ``&`` inherits SIGINT ignored, so ``timeout -s INT`` (the GPU
+    chunks) or Ctrl-C used to stop it without a checkpoint; the iteration in progress must reach the disk."""
+    import signal
+    import time
+
+    cmd = [
+        sys.executable, "-m", "umv_lab.cli.main", "train", "task=drive", "env.num_envs=4", "sim.device=cpu",
+        "agent.max_iterations=100000", "agent.save_interval=100000", f"run.logdir={tmp_path}",
+    ]  # fmt: skip
+    proc = subprocess.Popen(
+        cmd,
+        stdout=subprocess.PIPE,
+        stderr=subprocess.STDOUT,
+        text=True,
+        preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_IGN),
+    )
+    lines = []
+    deadline = time.monotonic() + 600
+    while time.monotonic() < deadline:  # wait for the second iteration to be logged
+        line = proc.stdout.readline()
+        lines.append(line)
+        if "Learning iteration 2/" in line or not line:
+            break
+    assert proc.poll() is None, "".join(lines[-20:])
+    proc.send_signal(signal.SIGINT)
+    out, _ = proc.communicate(timeout=120)
+    assert proc.returncode == 130, out[-2000:]
+    saved = {int(p.stem.split("_")[1]): p for p in tmp_path.glob("drive/*/model_*.pt")}
+    it = max(saved)
+    assert it >= 2 and f"saved model_{it}.pt" in out
+    assert load_checkpoint(saved[it])["iter"] == it

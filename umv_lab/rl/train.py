@@ -2,9 +2,13 @@
 
 from __future__ import annotations
 
+import contextlib
 import copy
 import os
+import signal
+import threading
 import time
+from collections.abc import Iterator
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
@@ -18,6 +22,27 @@ from umv_lab.utils.seeding import seed_everything
 
 if TYPE_CHECKING:
     from umv_lab.rl.runner import UmvRunner
+
+
+@contextlib.contextmanager
+def stops_as_keyboard_interrupt() -> Iterator[None]:
+    """SIGINT and SIGTERM raise KeyboardInterrupt inside the block, so the interrupt checkpoint is written
+    however a run is stopped: Ctrl-C, ``timeout``, ``kill``, or a job scheduler. A process started in the
+    background by a non-interactive shell inherits SIGINT *ignored*, which would otherwise lose the
+    iterations since the last periodic checkpoint. Outside the main thread nothing changes."""
+    if threading.current_thread() is not threading.main_thread():
+        yield
+        return
+
+    def interrupt(signum: int, frame: object) -> None:
+        raise KeyboardInterrupt(signal.Signals(signum).name)
+
+    saved = {sig: signal.signal(sig, interrupt) for sig in (signal.SIGINT, signal.SIGTERM)}
+    try:
+        yield
+    finally:
+        for sig, handler in saved.items():
+            signal.signal(sig, handler)
 
 
 def runner_cfg(cfg: dict[str, Any]) -> dict[str, Any]:
@@ -104,7 +129,8 @@ def _train(cfg: dict[str, Any], info: DistInfo, device: str) -> Path:
             print(f"[umv_lab] nothing to do: {start} of {cfg['agent']['max_iterations']} iterations done", flush=True)
         return run_dir
     try:
-        runner.learn(remaining, init_at_random_ep_len=start == 0)
+        with stops_as_keyboard_interrupt():
+            runner.learn(remaining, init_at_random_ep_len=start == 0)
     except KeyboardInterrupt:
         it = runner.current_learning_iteration
         if info.is_main:
