@@ -18,7 +18,7 @@ from typing import Any
 
 import torch
 
-from umv_lab.cli.options import Command, Option
+from umv_lab.cli.options import Command, Option, num_envs_option
 from umv_lab.errors import ConfigError
 
 MODES = ("physics", "env", "ppo", "all")
@@ -27,12 +27,8 @@ OPTIONS = Command(
     (
         Option("mode", help="what to time", choices=MODES, positional=True),
         Option("sim.device", default="cpu", help="cpu or cuda"),
-        Option(
-            "env.num_envs",
-            "ints",
-            help="worlds, a list such as 64,256 [default 64,256 on CPU, 1024,4096,8192 on CUDA]",
-            aliases=("num_envs",),
-            positive=True,
+        num_envs_option(
+            "worlds, a list such as 64,256 [default 64,256 on CPU, 1024,4096,8192 on CUDA]", "ints", positive=True
         ),
         Option("task", default="drive", help="a task name or a task YAML file"),
         Option("steps", "int", 100, "policy steps timed", positive=True),

@@ -86,6 +86,11 @@ class Option:
         return f"  {self.name + '=<' + self.kind + '>':<26} {self.help}{choices}{default}{alias}"
 
 
+def num_envs_option(help: str, kind: str = "int", default: Any = None, **settings: Any) -> Option:
+    """The number of environments, spelt ``env.num_envs=`` in every command (``num_envs=`` its alias)."""
+    return Option("env.num_envs", kind, default, help, aliases=("num_envs",), **settings)
+
+
 def _text(value: Any) -> str:
     if isinstance(value, bool):
         return str(value).lower()

@@ -17,7 +17,7 @@ from typing import Any
 import yaml
 from omegaconf import OmegaConf
 
-from umv_lab.cli.options import Command, Option, split_options  # noqa: F401  (split_options: umv robot)
+from umv_lab.cli.options import Command, Option, num_envs_option, split_options  # noqa: F401  (split_options: umv robot)
 from umv_lab.config.paths import CURRICULA_DIR, LOGS_DIR, TASKS_DIR
 from umv_lab.errors import ConfigError, did_you_mean
 from umv_lab.sim.config import SimCfg
@@ -218,13 +218,7 @@ TRAIN_OPTIONS = Command(
         Option("task", help="a task name (tasks/<name>.yaml) or the path of a task YAML file"),
         Option("curriculum", help="a curriculum name (curricula/<name>.yaml) or a YAML path [default: the task's]"),
         Option("resume", help="a run directory to continue (its config.yaml, then the overrides)"),
-        Option(
-            "env.num_envs",
-            "int",
-            help="environments (per process under torchrun) [default: the task's]",
-            aliases=("num_envs",),
-            override=True,
-        ),
+        num_envs_option("environments (per process under torchrun) [default: the task's]", override=True),
     ),
     overrides=True,
     usage="train task=<name|file.yaml> | resume=<run dir> [options] [overrides]",

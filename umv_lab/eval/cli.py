@@ -13,7 +13,7 @@ import json
 from pathlib import Path
 from typing import Any
 
-from umv_lab.cli.options import Command, Option
+from umv_lab.cli.options import Command, Option, num_envs_option
 from umv_lab.errors import ConfigError
 
 SUITES = ("ablation", "courses", "laps")
@@ -21,13 +21,7 @@ OPTIONS = Command(
     "eval",
     (
         Option("checkpoint", help="a run directory, a model_<it>.pt or untrained:<task>"),
-        Option(
-            "env.num_envs",
-            "int",
-            help="twist: environments, a multiple of the 25 grid cells [default 50]",
-            aliases=("num_envs",),
-            positive=True,
-        ),
+        num_envs_option("twist: environments, a multiple of the 25 grid cells [default 50]", positive=True),
         Option(
             "seconds",
             "float",

@@ -9,7 +9,7 @@ import io
 from pathlib import Path
 from typing import Any
 
-from umv_lab.cli.options import Command, Option
+from umv_lab.cli.options import Command, Option, num_envs_option
 from umv_lab.errors import ConfigError
 
 OPTIONS = Command(
@@ -20,13 +20,7 @@ OPTIONS = Command(
         Option("overwrite", "bool", False, "replace an existing out file"),
         Option("samples", "int", 10_000, "random observations of the parity check", positive=True),
         Option("tol", "float", 1e-5, "parity tolerance on the actions", positive=True),
-        Option(
-            "env.num_envs",
-            "int",
-            help="environments built to read the layouts [default 1]",
-            aliases=("num_envs",),
-            override=True,
-        ),
+        num_envs_option("environments built to read the layouts [default 1]", override=True),
     ),
     overrides=True,
     usage="export <run dir | model_<it>.pt> [options] [overrides]",

@@ -10,7 +10,7 @@ import io
 from pathlib import Path
 from typing import Any
 
-from umv_lab.cli.options import Command, Option
+from umv_lab.cli.options import Command, Option, num_envs_option
 from umv_lab.errors import ConfigError
 
 OPTIONS = Command(
@@ -19,7 +19,7 @@ OPTIONS = Command(
         Option("checkpoint", help="a run directory, a model_<it>.pt or untrained:<task>"),
         Option("policy", help="an ONNX file written by umv export (instead of checkpoint=)"),
         Option("task", help="the task of policy= (default: the one in its metadata): a name or a YAML file"),
-        Option("env.num_envs", "int", 16, "environments", aliases=("num_envs",), positive=True),
+        num_envs_option("environments", default=16, positive=True),
         Option("seconds", "float", 20.0, "simulated time", positive=True),
         Option("record", help="record the first record_envs envs to a .rrd (rerun) or .npz file"),
         Option("record_envs", "int", 2, "environments recorded", positive=True),
