@@ -2,8 +2,8 @@
 
 - ``check``: statics (mass, CoM, crouched height, inertia) and the best open-loop standing jump and
   rolling jump onto a 1 m table (and, with ``scenarios=clearance``, the highest both tyres get with
-  the bike within 20 deg of level). Options: ``sim.device`` (cpu), ``population`` (worlds, 128),
-  ``iterations`` (25), ``scenarios`` (standing,table), ``seed`` (0), ``out`` (docs/robot_check),
+  the bike within 20 deg of level). Options: ``sim.device`` (cpu), ``population`` (worlds, 256),
+  ``iterations`` (30), ``scenarios`` (standing,table), ``seed`` (0), ``out`` (docs/robot_check),
   ``init`` (a ``profiles.pt`` of an earlier check to search on from; ``iterations=0`` only replays it).
 - ``study``: the design study (gear-ratio grid and masses). Options: ``sim.device``, ``population``
   (worlds per design, 32), ``iterations`` (16), ``seed``, ``out`` (docs/robot_check).
@@ -16,34 +16,47 @@ from __future__ import annotations
 import json
 from pathlib import Path
 
-from umv_lab.config.loader import split_options
+from umv_lab.cli.options import Command, Option
 from umv_lab.errors import ConfigError, did_you_mean
 
 DEFAULT_OUT = "docs/robot_check"
+_DEVICE = Option("sim.device", default="cpu", help="cpu or cuda")
+_SEED = Option("seed", "int", 0, "the search's random seed")
+_OUT = Option("out", default=DEFAULT_OUT, help="folder of the report and plots")
 OPTIONS = {
-    "check": {
-        "init": "",
-        "sim.device": "cpu",
-        "population": "256",  # 128 x 25 got the rolling jump's front tyre over the table, not the rear
-        "iterations": "30",
-        "scenarios": "standing,table",
-        "seed": "0",
-        "out": DEFAULT_OUT,
-    },
-    "study": {"sim.device": "cpu", "population": "32", "iterations": "16", "seed": "0", "out": DEFAULT_OUT},
-    "bandwidth": {"sim.device": "cpu", "gains": "140:10,120:5,200:5"},
+    "check": Command(
+        "robot check",
+        (
+            Option("init", default="", help="a profiles.pt of an earlier check to search on from"),
+            _DEVICE,
+            # 128 x 25 got the rolling jump's front tyre over the table, not the rear
+            Option("population", "int", 256, "worlds per scenario", positive=True),
+            Option("iterations", "int", 30, "search iterations (0: replay init=)"),
+            Option("scenarios", default="standing,table", help="comma-separated scenarios"),
+            _SEED,
+            _OUT,
+        ),
+    ),
+    "study": Command(
+        "robot study",
+        (
+            _DEVICE,
+            Option("population", "int", 32, "worlds per design", positive=True),
+            Option("iterations", "int", 16, "search iterations", positive=True),
+            _SEED,
+            _OUT,
+        ),
+    ),
+    "bandwidth": Command(
+        "robot bandwidth",
+        (_DEVICE, Option("gains", default="140:10,120:5,200:5", help="kp:kd pairs")),
+    ),
 }
 
 
-def _options(command: str, args: list[str]) -> dict[str, str]:
-    opts, rest = split_options(args, OPTIONS[command])
-    if rest:
-        bad = rest[0].split("=", 1)[0]
-        raise ConfigError(
-            f"robot {command}: unknown option '{bad}'{did_you_mean(bad, list(OPTIONS[command]))}; "
-            f"valid: {', '.join(OPTIONS[command])} (as key=value)"
-        )
-    return opts
+def defaults_line(command: str) -> str:
+    """``command``'s options with their defaults, as ``name=value`` words (``umv robot --help``)."""
+    return " ".join(f"{o.name}={o.default}" for o in OPTIONS[command].options)
 
 
 def run_robot(args: list[str]) -> int:
@@ -53,7 +66,8 @@ def run_robot(args: list[str]) -> int:
         raise ConfigError(
             f"robot: first argument must be one of {', '.join(OPTIONS)}{did_you_mean(given, list(OPTIONS))}"
         )
-    command, opts = args[0], _options(args[0], args[1:])
+    command = args[0]
+    opts, _ = OPTIONS[command].parse(args[1:])
     device = opts["sim.device"]
     if command == "check":
         from umv_lab.capability.check import run_check

@@ -46,9 +46,9 @@ def command_help(command: str) -> str:
     if command in OPTION_SPECS:
         module, name = OPTION_SPECS[command]
         return getattr(importlib.import_module(module), name).help()
-    if command == "robot":  # options of text values (umv_lab.capability.cli.OPTIONS), by sub-command
+    if command == "robot":  # options by sub-command (umv_lab.capability.cli.OPTIONS)
         robot = importlib.import_module("umv_lab.capability.cli")
-        defaults = [f"  {sub}: " + " ".join(f"{k}={v}" for k, v in o.items()) for sub, o in robot.OPTIONS.items()]
+        defaults = [f"  {sub}: {robot.defaults_line(sub)}" for sub in robot.OPTIONS]
         return "\n".join([str(robot.__doc__).strip(), "defaults:", *defaults])
     return next(line.strip() for line in USAGE.splitlines() if line.strip().startswith(command + " "))
 

@@ -163,16 +163,3 @@ class Command:
         if self.overrides:
             lines.append(_OVERRIDE_HINT)
         return "\n".join(lines)
-
-
-def split_options(args: Sequence[str], defaults: dict[str, Any]) -> tuple[dict[str, Any], list[str]]:
-    """``(options, rest)``: the ``name=value`` arguments whose name is a key of ``defaults`` (their text; the
-    defaults filled in) and the other arguments, for a command whose options are all text (``umv robot``)."""
-    opts, rest = dict(defaults), []
-    for arg in args:
-        key = arg.split("=", 1)[0]
-        if "=" in arg and key in opts:
-            opts[key] = arg.split("=", 1)[1]
-        else:
-            rest.append(arg)
-    return opts, rest

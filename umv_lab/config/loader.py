@@ -17,7 +17,7 @@ from typing import Any
 import yaml
 from omegaconf import OmegaConf
 
-from umv_lab.cli.options import Command, Option, num_envs_option, split_options  # noqa: F401  (split_options: umv robot)
+from umv_lab.cli.options import Command, Option, num_envs_option
 from umv_lab.config.paths import CURRICULA_DIR, LOGS_DIR, TASKS_DIR
 from umv_lab.errors import ConfigError, did_you_mean
 from umv_lab.sim.config import SimCfg
