@@ -28,8 +28,9 @@ test: install             ## the test suite (what CI runs)
 bench: install            ## physics / environment / PPO throughput
 	$(UMV) bench all sim.device=$(DEVICE)
 
-assets: install          ## regenerate assets/usd from umv_lab/robot/params.py
+assets: install          ## regenerate assets/usd from umv_lab/robot/params.py, then assets/mjcf from them
 	$(PY) -m umv_lab.robot.usd_writer
+	$(PY) -m umv_lab.robot.mjcf
 
 lint: install
 	$(VENV)/bin/ruff check .

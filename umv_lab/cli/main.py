@@ -1,4 +1,4 @@
-"""``umv <command> [key=value ...]``: list, train, eval, play, export, replay, bench, robot, assets."""
+"""``umv <command> [key=value ...]``: list, train, eval, play, export, sim2sim, replay, bench, robot, assets."""
 
 from __future__ import annotations
 
@@ -14,10 +14,11 @@ commands:
   eval    checkpoint=<run|model.pt>  tracking error / success of a policy over a grid
   play    checkpoint=<..>|policy=<.onnx> [record=<file.rrd>]   run a policy and print metrics
   export  <run dir or model.pt>      write <run dir>/<task>.onnx with metadata and check parity
+  sim2sim policy=<.onnx> [suite=tracking] [perturbations=..]  the exported policy in plain MuJoCo vs training
   replay  <episode.npz> [out=<file.rrd>]                        build a rerun recording
-  bench   physics|env|ppo [sim.device=cpu env.num_envs=64,256] throughput benchmarks
+  bench   physics|env|ppo|contacts|train [sim.device=cpu ...]   throughput, physics counts, time to a skill
   robot   check|study|bandwidth [sim.device=cpu ...]           what the robot model can do (statics, jumps)
-  assets  [out_dir]                  regenerate the robot USD files
+  assets  [out_dir]                  regenerate the robot USD files and their MJCF (assets/mjcf)
 
 one grammar for every command: name=value sets one of the command's options; train, eval, play, export and
 bench also take configuration overrides: a.b=value sets a key, +a.b=value adds one, ~a.b removes one.
@@ -35,6 +36,7 @@ OPTION_SPECS = {
     "play": ("umv_lab.play.cli", "OPTIONS"),
     "export": ("umv_lab.export.cli", "OPTIONS"),
     "replay": ("umv_lab.replay.cli", "OPTIONS"),
+    "sim2sim": ("umv_lab.deploy.cli", "OPTIONS"),
     "bench": ("umv_lab.bench.cli", "OPTIONS"),
 }
 
@@ -87,6 +89,11 @@ def _cmd_assets(args: list[str]) -> int:
     out = Path(args[0]) if args else None
     for p in write_assets(out) if out else write_assets():
         print(p)
+    if out is None:  # the MJCF are compiled from the committed USD files (through the training scene)
+        from umv_lab.robot.mjcf import write_mjcf
+
+        for p in write_mjcf():
+            print(p)
     return 0
 
 
@@ -106,6 +113,7 @@ COMMANDS: dict[str, Callable[[list[str]], int]] = {
     "play": _lazy("umv_lab.play.cli", "run_play"),
     "export": _lazy("umv_lab.export.cli", "run_export"),
     "replay": _lazy("umv_lab.replay.cli", "run_replay"),
+    "sim2sim": _lazy("umv_lab.deploy.cli", "run_sim2sim"),
     "bench": _cmd_bench,
     "robot": _lazy("umv_lab.capability.cli", "run_robot"),
     "assets": _cmd_assets,

@@ -43,7 +43,7 @@ OPTIONS = Command(
     overrides=True,
     usage="eval checkpoint=<run dir|model.pt|untrained:<task>> [options] [overrides]",
 )
-GRID_CELLS = 25  # twist: the speeds x yaw rates of umv_lab.eval.tracking
+GRID_CELLS = 25  # twist: the speeds x yaw rates of umv_lab.eval.tracking_grid
 
 
 def _formulation_of(checkpoint: str) -> str:
@@ -67,6 +67,7 @@ def run_eval(args: list[str]) -> int:
 
 
 def _run_twist(opts: dict[str, Any], overrides: list[str]) -> int:
+    from umv_lab.eval import tracking_grid
     from umv_lab.eval.tracking import evaluate_tracking
     from umv_lab.rl.policy import load_trained
 
@@ -74,7 +75,7 @@ def _run_twist(opts: dict[str, Any], overrides: list[str]) -> int:
     if n % GRID_CELLS:
         raise ConfigError(f"eval: env.num_envs ({n}) must be a multiple of the grid's {GRID_CELLS} commands")
     _, env, actor = load_trained(opts["checkpoint"], [f"env.num_envs={n}", *overrides])
-    result = evaluate_tracking(env, actor, seconds=opts["seconds"] or 8.0)
+    result = evaluate_tracking(env, actor, seconds=opts["seconds"] or tracking_grid.SECONDS)
     print(f"tracking error |v_x - v_c| [m/s] / |w_z - w_c| [rad/s] of {opts['checkpoint']}")
     print(result.table())
     summary = result.summary()
@@ -87,6 +88,11 @@ def _run_twist(opts: dict[str, Any], overrides: list[str]) -> int:
                     **summary,
                     "lin_vel_error": result.lin_vel_error.tolist(),
                     "yaw_rate_error": result.yaw_rate_error.tolist(),
+                    "fall_rate_cells": result.fall_rate.tolist(),
+                    "speeds": list(result.speeds),
+                    "yaw_rates": list(result.yaw_rates),
+                    "num_envs": n,
+                    "seconds": opts["seconds"] or tracking_grid.SECONDS,
                 },
                 f,
                 indent=2,

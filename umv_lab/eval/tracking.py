@@ -7,10 +7,11 @@ from typing import Any
 
 import torch
 
+from umv_lab.eval import tracking_grid
 from umv_lab.rl.policy import act
 
-DEFAULT_SPEEDS = (0.5, 1.0, 1.5, 2.0, 2.5)
-DEFAULT_YAW_RATES = (-0.8, -0.4, 0.0, 0.4, 0.8)
+DEFAULT_SPEEDS = tracking_grid.SPEEDS
+DEFAULT_YAW_RATES = tracking_grid.YAW_RATES
 
 
 @dataclass
@@ -46,23 +47,24 @@ def evaluate_tracking(
     env: Any,
     actor: Any,
     command: str = "twist",
-    seconds: float = 8.0,
-    settle_s: float = 2.0,
+    seconds: float = tracking_grid.SECONDS,
+    settle_s: float = tracking_grid.SETTLE_S,
     speeds: tuple[float, ...] = DEFAULT_SPEEDS,
     yaw_rates: tuple[float, ...] = DEFAULT_YAW_RATES,
 ) -> TrackingResult:
     """Hold each grid command in ``env.num_envs / cells`` environments; average errors after settling.
 
-    Errors count at every step after settling, whatever happens: an environment that terminates (falls)
-    is reset by the environment and keeps being measured, so falling costs tracking error; the fall rate
-    is the fraction of environments that terminated at least once. Interval events (pushes) are off.
+    The definition (grid, episode length, errors, falls) is ``umv_lab/eval/tracking_grid.py``'s, which
+    ``umv sim2sim`` shares: errors count at every step after settling, whatever happens; an environment
+    that terminates is reset and keeps being measured; the fall rate is the fraction of environments
+    that terminated at least once. Interval events (pushes) are off.
     """
     n = env.num_envs
     cells = len(speeds) * len(yaw_rates)
     if n % cells:
         raise ValueError(f"num_envs ({n}) must be a multiple of the grid size ({cells})")
     dev = env.device
-    grid = torch.tensor([(v, w) for v in speeds for w in yaw_rates], device=dev).repeat(n // cells, 1)
+    grid = torch.tensor(tracking_grid.grid(speeds, yaw_rates), device=dev).repeat(n // cells, 1)
     cmd_term = env.command_manager.term(command)
     cmd_term.resampling_s = (1e9, 1e9)
     env.event_manager.disable_mode("interval")
@@ -72,7 +74,7 @@ def evaluate_tracking(
     alive = torch.ones(n, dtype=torch.bool, device=dev)
     err_sum = torch.zeros(n, 2, device=dev)
     count = torch.zeros(n, device=dev)
-    steps, settle = int(seconds / env.step_dt), int(settle_s / env.step_dt)
+    steps, settle = tracking_grid.step_counts(env.step_dt, seconds, settle_s)
     for k in range(steps):
         obs, _, _, extras = env.step(act(actor, obs, n))
         cmd_term.command.copy_(grid)

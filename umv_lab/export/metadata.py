@@ -12,8 +12,12 @@ import torch
 import umv_lab
 from umv_lab.config.paths import REPO_ROOT
 from umv_lab.export.onnx_export import INPUT_NAME, OUTPUT_NAMES
+from umv_lab.sim.simulation import SOLVER_OPTIONS
 
-FORMAT_VERSION = 1
+# 2: adds ``motor`` (drive groups, linkage, battery: the motor model of umv_lab/sim/actuator.py),
+# ``joint_limits``, ``terminations``, ``reset_events`` and ``sim`` (solver options). A runtime reads
+# version 1 with the locked robot's constants of that time (umv_lab/deploy/contract.py, V1_DEFAULTS).
+FORMAT_VERSION = 2
 
 
 def _f32(x: float) -> float:
@@ -86,6 +90,62 @@ def command_terms(env: Any, obs_terms: list[dict[str, Any]]) -> list[dict[str, A
     return out
 
 
+def motor_constants(env: Any) -> dict[str, Any]:
+    """The actuator model's constants: drive groups, the linkage ``L (G, A)`` over ``joints``, the battery."""
+    act = env.sim.actuator
+    return {
+        "joints": list(act.joint_names),
+        "groups": [
+            {
+                "name": g.name,
+                "count": int(g.count),
+                "gear_ratio": float(g.gear_ratio),
+                "torque_constant": float(g.motor.torque_constant),
+                "resistance": float(g.motor.resistance),
+                "current_limit": float(g.motor.current_limit),
+            }
+            for g in act.groups
+        ],
+        "linkage": act.linkage.cpu().double().tolist(),
+        "battery": {
+            "open_circuit_voltage": float(act.battery.open_circuit_voltage),
+            "source_resistance": float(act.battery.source_resistance),
+            "base_load": float(act.battery.base_load),
+        },
+    }
+
+
+def joint_limits(cfg: dict[str, Any]) -> dict[str, list[float | None]]:
+    """``{joint: [lower, upper]}`` of every limited joint of the robot version (rad)."""
+    from umv_lab.robot import params as robot_params
+
+    out = {}
+    for name, jp in robot_params.joint_params(cfg["sim"].get("robot_version", "locked")).items():
+        if np.isfinite(jp.lower) and np.isfinite(jp.upper):
+            out[name] = [float(jp.lower), float(jp.upper)]
+    return out
+
+
+def termination_terms(env: Any) -> list[dict[str, Any]]:
+    """Termination terms as configured: ``name``, ``func``, ``params``, ``time_out``, ``enabled``."""
+    tm = env.termination_manager
+    return [
+        {
+            "name": t.name,
+            "func": t.func_name,
+            "params": dict(t.params),
+            "time_out": bool(t.settings["time_out"]),
+            "enabled": bool(tm.enabled[t.name]),
+        }
+        for t in tm.terms
+    ]
+
+
+def reset_events(env: Any) -> list[dict[str, Any]]:
+    """Event terms applied at reset (initial state and physics randomisation): ``name``, ``func``, ``params``."""
+    return [{"name": t.name, "func": t.func_name, "params": dict(t.params)} for t in env.event_manager.by_mode["reset"]]
+
+
 def build_metadata(cfg: dict[str, Any], env: Any, actor: Any, checkpoint: str) -> dict[str, Any]:
     """Everything a runtime needs to deploy the policy without this package (see docs/export_play_replay.md)."""
     groups = list(actor_group_dims(env, actor))
@@ -134,6 +194,17 @@ def build_metadata(cfg: dict[str, Any], env: Any, actor: Any, checkpoint: str) -
         "physics_dt": float(env.physics_dt),
         "policy_dt": float(env.step_dt),
         "commands": command_terms(env, obs_terms),
+        "motor": motor_constants(env),
+        "joint_limits": joint_limits(cfg),
+        "terminations": termination_terms(env),
+        "reset_events": reset_events(env),
+        "sim": {
+            "physics_dt": float(env.physics_dt),
+            "solver_iterations": int(env.sim.cfg.solver_iterations),
+            "ls_iterations": int(env.sim.cfg.ls_iterations),
+            "ground_friction": float(env.sim.cfg.ground_friction),
+            **SOLVER_OPTIONS,
+        },
         "package_version": umv_lab.__version__,
         "git_revision": git_revision(),
         "export_time": time.strftime("%Y-%m-%dT%H:%M:%SZ", time.gmtime()),

@@ -14,18 +14,27 @@ import math
 from collections.abc import Callable
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
-import torch
+
+if TYPE_CHECKING:  # torch only where an env is recorded: the Episode file format itself needs numpy alone
+    import torch
 
 FORMAT_VERSION = 1
+
+
+def _twist_measured(robot: Any) -> torch.Tensor:
+    import torch
+
+    return torch.stack((robot.root_lin_vel_b[:, 0], robot.root_ang_vel_w[:, 2]), dim=1)
+
 
 # command func -> (names of the measured components, how to measure them from RobotData)
 MEASURED: dict[str, tuple[tuple[str, ...], Callable[[Any], torch.Tensor]]] = {
     "twist": (
         ("lin_vel_x", "yaw_rate"),
-        lambda robot: torch.stack((robot.root_lin_vel_b[:, 0], robot.root_ang_vel_w[:, 2]), dim=1),
+        _twist_measured,
     ),
 }
 
@@ -200,6 +209,8 @@ class EpisodeRecorder:
     """
 
     def __init__(self, env: Any, env_ids: list[int], task: str | None = None) -> None:
+        import torch
+
         if not env_ids or max(env_ids) >= env.num_envs or min(env_ids) < 0:
             raise ValueError(f"env_ids {env_ids} must be within 0..{env.num_envs - 1}")
         self.env = env
@@ -216,6 +227,8 @@ class EpisodeRecorder:
 
     def capture(self, reward: torch.Tensor, dones: torch.Tensor, extras: dict[str, Any]) -> None:
         """Store this step's state, setpoints, torques, rewards and contact forces of the recorded envs."""
+        import torch
+
         env, sim = self.env, self.env.sim
         robot, act = sim.robot, sim.actuator
         qd = robot.joint_vel.index_select(1, self._joint_cols)
@@ -275,6 +288,8 @@ class EpisodeRecorder:
 
     def episode(self) -> Episode:
         """All captured steps as an :class:`Episode` (arrays on the host)."""
+        import torch
+
         if not self._frames:
             raise ValueError("nothing recorded: call capture() after env.step()")
         keys = self._frames[0].keys()

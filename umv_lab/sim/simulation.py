@@ -21,6 +21,9 @@ from umv_lab.sim.robot_data import RobotData
 from umv_lab.sim.scene import build_scene
 from umv_lab.sim.whole_body import WholeBody
 
+# MuJoCo options of the training solver (also written into the MJCF for plain MuJoCo: umv_lab/robot/mjcf.py)
+SOLVER_OPTIONS = {"integrator": "implicitfast", "cone": "elliptic"}
+
 
 class Simulation:
     """Owns the Newton model, solver, actuators, contact sensing and the captured substep graph.
@@ -56,8 +59,7 @@ class Simulation:
                 nconmax=cfg.nconmax,
                 iterations=cfg.solver_iterations,
                 ls_iterations=cfg.ls_iterations,
-                integrator="implicitfast",
-                cone="elliptic",
+                **SOLVER_OPTIONS,
             )
             # The line search may stop at ``ls_iterations`` (a speed/accuracy choice of SimCfg); MuJoCo-Warp
             # would print a warning from the device on every such step. Other overflows stay reported.
