@@ -174,6 +174,26 @@ def test_curriculum_keeps_the_level_of_a_flat_world_and_of_an_episode_that_got_h
     rw.flat.zero_()
 
 
+def test_success_at_the_top_level_counts_only_the_latest_episodes_run_there_with_tables(env):
+    place_robot(env, _everyone(), torch.zeros(N, 2), torch.zeros(N))
+    goal = env.command_manager.term("goal")
+    rw = ring_world(env)
+    rw.top_outcome.fill_(float("nan"))
+    rw.flat.copy_(torch.tensor([False, False, False, True, False, False, False, False]))
+    rw.level.copy_(torch.tensor([9, 9, 9, 9, 5, 9, 9, 9]))
+    ends = torch.tensor([[0.3, 0.0], [0.3, 0.0], [5.0, 0.0], [0.3, 0.0], [0.3, 0.0], [5.0, 0.0], [0, 0], [0, 0]])
+    goal.set_goal(_everyone(), ends)  # within the 0.5 m success radius: 0, 1, 3, 4
+    mask = torch.tensor([True, True, True, True, True, False, False, False])
+    logs = terrain_levels(env, mask, command="goal", radius=1.0)
+    # at the top with tables: 0, 1 reached, 2 not; 3 is flat, 4 below the top, 5-7 not reset
+    assert float(logs["success_top"]) == pytest.approx(2 / 3)
+    rw.level.copy_(torch.tensor([9, 3, 9, 9, 5, 9, 9, 9]))
+    only_first_two = torch.tensor([True, True, False, False, False, False, False, False])
+    logs = terrain_levels(env, only_first_two, command="goal", radius=1.0)  # env 1 ran its latest one lower
+    assert float(logs["success_top"]) == pytest.approx(1 / 2)
+    rw.flat.zero_()
+
+
 def test_goals_lie_outside_the_platform_within_8_m_and_the_forward_sector(env):
     _layout(env)
     yaw0 = torch.linspace(-0.1, 0.1, N)

@@ -1,4 +1,4 @@
-"""``umv bench physics|env|ppo|all``: env-steps/s against the number of worlds.
+"""``umv bench physics|env|ppo|all``: env-steps/s against the number of worlds; ``umv bench train``: time to a skill.
 
 Options (key=value, ``umv bench --help``): ``sim.device`` (cpu), ``env.num_envs`` (alias ``num_envs``; a list,
 default 64,256 on CPU and 1024,4096,8192 on CUDA), ``task`` (drive, or a task YAML file), ``steps`` (policy
@@ -6,6 +6,10 @@ steps timed), ``iterations`` (PPO iterations timed), ``eager`` (also time withou
 for physics), ``out`` (write the table as JSON), ``profile`` (time of each section of the env step: on CUDA GPU
 time, kernels and costliest kernels; adds the physics section's rate and share to the row),
 ``env_states`` (also time the physics alone from the states the env produces, random actions).
+``umv bench train task=<task> target=<metric>:<value> [minutes=..] [run=<dir>]``: training time and env-steps
+until training-time metrics first reach their targets (``umv_lab/bench/time_to_skill.py``).
+``umv bench contacts task=<task>``: what the solver is given in the env's states: contacts and constraint rows
+per world against their buffers, broadphase pairs, solver iterations, contacts by geom pair.
 Any other ``a.b=value`` / ``+a.b=value`` / ``~a.b`` argument overrides the task config, as in ``umv train``.
 """
 
@@ -21,7 +25,7 @@ import torch
 from umv_lab.cli.options import Command, Option, num_envs_option
 from umv_lab.errors import ConfigError
 
-MODES = ("physics", "env", "ppo", "all")
+MODES = ("physics", "env", "ppo", "all", "train", "contacts")
 OPTIONS = Command(
     "bench",
     (
@@ -37,9 +41,12 @@ OPTIONS = Command(
         Option("out", help="write the table as JSON to this file"),
         Option("profile", "bool", False, "env: the time of each section of the env step"),
         Option("env_states", "bool", False, "physics: also time the physics from the states the env produces"),
+        Option("target", help="train: <metric>:<value>[,...] (or >=, <=) that a training run must reach"),
+        Option("minutes", "float", 60.0, "train: wall-clock limit of the training run", positive=True),
+        Option("run", help="train: read this finished run's events instead of training"),
     ),
     overrides=True,
-    usage="bench physics|env|ppo|all [options] [overrides]",
+    usage="bench physics|env|ppo|all|train|contacts [options] [overrides]",
 )
 
 
@@ -48,7 +55,7 @@ def _parse(args: list[str]) -> tuple[str, dict[str, Any]]:
     if not opts["mode"]:
         raise ConfigError(f"bench: first argument must be one of {', '.join(MODES)}")
     opts["overrides"] = overrides
-    if opts["env.num_envs"] is None:
+    if opts["env.num_envs"] is None and opts["mode"] != "train":  # train: the task's own number
         opts["env.num_envs"] = [1024, 4096, 8192] if str(opts["sim.device"]).startswith("cuda") else [64, 256]
     opts["num_envs"] = opts.pop("env.num_envs")
     return opts["mode"], opts
@@ -157,6 +164,53 @@ def bench_ppo(task: str, device: str, n: int, iterations: int, overrides: list[s
     return rate, spent[0] / iterations
 
 
+def bench_contacts(o: dict[str, Any], device: str) -> int:
+    """``umv bench contacts``: contacts, constraint rows, broadphase pairs and solver iterations of the task's
+    physics in its own env states (``umv_lab/bench/physics_counts.py``), per number of worlds."""
+    from umv_lab.bench.physics_counts import format_counts, physics_counts
+    from umv_lab.envs.factory import make_env
+
+    results = []
+    for n in o["num_envs"]:
+        env = make_env(_cfg(o["task"], device, n, overrides=o["overrides"]), log=False)
+        counts = physics_counts(env, steps=o["steps"])
+        print(
+            format_counts(counts, f"physics counts of task {o['task']}, {n} worlds, {o['steps']} random-action steps")
+        )
+        results.append(counts)
+    if o["out"]:
+        with open(o["out"], "w") as f:
+            json.dump({"task": o["task"], "device": device, "overrides": o["overrides"], "rows": results}, f, indent=2)
+    return 0
+
+
+def bench_train(o: dict[str, Any], device: str) -> int:
+    """``umv bench train``: time to a skill, from a new training run or a finished run's events."""
+    from pathlib import Path
+
+    from umv_lab.bench.time_to_skill import parse_targets, report, train_until, watch_run
+
+    targets = parse_targets(o["target"] or "")
+    if o["run"]:
+        watch = watch_run(Path(o["run"]), targets)
+        unknown = watch.unknown_metrics()
+        if unknown:
+            raise ConfigError(f"bench train: {o['run']} logged no metric named {', '.join(unknown)}")
+        print(report(watch, f"events of {o['run']}", "the run's own hardware"))
+        return 0
+    from umv_lab.config.loader import load_run_config
+
+    worlds = o["num_envs"] or []
+    if len(worlds) > 1:
+        raise ConfigError(f"bench train: give one env.num_envs, got {worlds}")
+    args = [f"task={o['task']}", f"sim.device={device}", *[f"env.num_envs={n}" for n in worlds], *o["overrides"]]
+    cfg = load_run_config(args)
+    watch, run_dir, wall = train_until(cfg, targets, float(o["minutes"]))
+    where = f"task {o['task']}, {cfg['env']['num_envs']} worlds, run {run_dir}"
+    print(report(watch, where, hardware(device), wall))
+    return 0
+
+
 def hardware(device: str) -> str:
     """A one-line description of the machine that ran the benchmark."""
     if device.startswith("cuda"):
@@ -172,6 +226,10 @@ def run_bench(args: list[str]) -> int:
     from umv_lab.sim.backend import resolve_device
 
     device = resolve_device(str(o["sim.device"]))
+    if mode == "train":
+        return bench_train(o, device)
+    if mode == "contacts":
+        return bench_contacts(o, device)
     rows = []
     ov = o["overrides"]
     for n in o["num_envs"]:

@@ -27,6 +27,15 @@ DEFAULT_GAPS = tuple(round(0.2 * i, 2) for i in range(6))  # 0-100 cm
 GAP_TABLE_HEIGHT = 0.4  # m
 TABLE_HALF_WIDTH = 2.0  # m, across the approach
 FAR = 50.0  # m: "to infinity" for ground regions
+# The paper's Fig. S2 (A, B) as its text (Section S4) states it (the figure itself is not in the source):
+# 100 % for every variant up to 100 cm of height or gap; "most variants ... failing completely at 160 cm",
+# JumpDown "retaining a 50 % success rate" there. Points between 100 and 160 cm are not stated.
+PAPER_STATED = {
+    "JumpUp": ((0.0, 1.0), (1.0, 1.0), (1.6, 0.0)),
+    "JumpDown": ((0.0, 1.0), (1.0, 1.0), (1.6, 0.5)),
+    "JumpUpDown": ((0.0, 1.0), (1.0, 1.0), (1.6, 0.0)),
+    "JumpGap": ((0.0, 1.0), (1.0, 1.0)),
+}
 
 
 @dataclass
@@ -62,7 +71,8 @@ class AblationResult:
         return {name: self.rate(name) for name in VARIANTS if self.rate(name)}
 
     def plot(self, path: str | Path) -> Path:
-        """Write the success curves (Fig. S2 A, B layout) as a PNG."""
+        """Write the success curves (Fig. S2 A, B layout) as a PNG, with the paper's stated figures
+        (:data:`PAPER_STATED`) as open markers of the same colour."""
         import matplotlib
 
         matplotlib.use("Agg")
@@ -73,10 +83,21 @@ class AblationResult:
             for name in group:
                 r = self.rate(name)
                 if r:
-                    ax.plot([100 * v for v, _ in r], [100 * s for _, s in r], marker="o", label=name)
+                    (line,) = ax.plot([100 * v for v, _ in r], [100 * s for _, s in r], marker="o", label=name)
+                    stated = PAPER_STATED[name]
+                    ax.plot(
+                        [100 * v for v, _ in stated],
+                        [100 * s for _, s in stated],
+                        ls="none",
+                        marker="D",
+                        mfc="none",
+                        ms=8,
+                        color=line.get_color(),
+                        label=f"{name}, paper (S4 text)",
+                    )
             ax.set_xlabel(label)
             ax.grid(alpha=0.3)
-            ax.legend()
+            ax.legend(fontsize=7)
         axes[0].set_ylabel("success rate [%]")
         axes[0].set_ylim(-5, 105)
         axes[1].set_title(f"two {100 * GAP_TABLE_HEIGHT:.0f} cm tables")

@@ -55,6 +55,7 @@ class RingWorld:
     ring_width: torch.Tensor  # (N, R)
     ring_height: torch.Tensor  # (N, R)
     gap: torch.Tensor  # (N, R-1) gap after ring k
+    top_outcome: torch.Tensor  # (N,) the env's latest episode at the top level with tables: 1 reached, 0 not; NaN other
 
     @property
     def level_fraction(self) -> torch.Tensor:
@@ -147,6 +148,7 @@ def _new_state(env: Any, num_levels: int, init_level: int, max_height: float, ri
         ring_width=torch.zeros(n, rings, device=dev),
         ring_height=torch.zeros(n, rings, device=dev),
         gap=torch.zeros(n, max(rings - 1, 0), device=dev),
+        top_outcome=torch.full((n,), float("nan"), device=dev),
     )
 
 

@@ -21,7 +21,13 @@ from umv_lab.rl.distributed import DistInfo, barrier, broadcast_object, device_f
 from umv_lab.utils.seeding import seed_everything
 
 if TYPE_CHECKING:
+    from umv_lab.rl.logger import IterationHook
     from umv_lab.rl.runner import UmvRunner
+
+
+class StopTraining(Exception):  # noqa: N818 (a request, not an error)
+    """Raised by an ``on_iteration`` hook to end a run early: :func:`train` saves the iteration's checkpoint
+    and returns normally."""
 
 
 @contextlib.contextmanager
@@ -73,7 +79,7 @@ def make_runner(env: Any, cfg: dict[str, Any], log_dir: Path | None) -> UmvRunne
     return UmvRunner(vec, runner_cfg(cfg), log_dir=log, device=str(env.device), task_state=env.task_state)
 
 
-def train(cfg: dict[str, Any]) -> Path:
+def train(cfg: dict[str, Any], on_iteration: IterationHook | None = None) -> Path:
     """Train (or resume) the task of ``cfg``; returns the run directory.
 
     A new run writes ``config.yaml`` (the resolved configuration), TensorBoard events and
@@ -85,19 +91,22 @@ def train(cfg: dict[str, Any]) -> Path:
     is per rank) on its own device (``cuda`` -> ``cuda:<local_rank>``) with seed ``agent.seed + rank``;
     only rank 0 creates the run directory, writes ``config.yaml``, logs and saves checkpoints; all
     ranks resume from the checkpoint rank 0 picks (docs/multi_gpu.md).
+
+    ``on_iteration`` (a single process only) is called after each logged iteration (``umv_lab.rl.logger``); raising
+    :class:`StopTraining` in it ends the run there, with a checkpoint.
     """
     os.environ.setdefault("GIT_PYTHON_REFRESH", "quiet")
     info = DistInfo.from_env()
     device = device_for_rank(str(cfg["sim"]["device"]), info)
     created = init_process_group(device, info)
     try:
-        return _train(cfg, info, device)
+        return _train(cfg, info, device, on_iteration)
     finally:
         if created:
             torch.distributed.destroy_process_group()
 
 
-def _train(cfg: dict[str, Any], info: DistInfo, device: str) -> Path:
+def _train(cfg: dict[str, Any], info: DistInfo, device: str, on_iteration: IterationHook | None) -> Path:
     resume_dir = cfg["run"].pop("resume_dir", None)
     found = broadcast_object(checkpoints(Path(resume_dir)) if resume_dir else [])  # the checkpoints rank 0 sees
     seed = int(cfg["agent"].get("seed", 0))
@@ -113,6 +122,7 @@ def _train(cfg: dict[str, Any], info: DistInfo, device: str) -> Path:
         (run_dir / "config.yaml").write_text(saved_cfg)
         print(f"[umv_lab] run directory: {run_dir}", flush=True)
     runner = make_runner(env, cfg, run_dir if info.is_main else None)
+    runner.logger.on_iteration = on_iteration
     start = 0
     if found:
         latest, loaded = load_latest_readable(found, map_location=str(env.device))
@@ -131,6 +141,12 @@ def _train(cfg: dict[str, Any], info: DistInfo, device: str) -> Path:
     try:
         with stops_as_keyboard_interrupt():
             runner.learn(remaining, init_at_random_ep_len=start == 0)
+    except StopTraining as stop:
+        it = runner.current_learning_iteration
+        runner.save(str(run_dir / f"model_{it}.pt"))
+        runner.logger.stop_logging_writer()
+        print(f"[umv_lab] stopped at iteration {it}: {stop}; saved model_{it}.pt", flush=True)
+        return run_dir
     except KeyboardInterrupt:
         it = runner.current_learning_iteration
         if info.is_main:

@@ -22,8 +22,8 @@ class SimCfg:
     formulation: str = "twist"  # selects PD gains and action scales of Table S2
     num_obstacles: int = 0  # static boxes per world (tables, ring segments); sizes set at reset
     use_graph: bool = True  # capture the decimation loop in a Warp graph (CPU and CUDA)
-    nconmax: int = 64  # contacts per world
-    njmax: int = 256  # constraint rows per world
+    nconmax: int = 32  # contacts per world (a buffer shared by all worlds: nconmax x worlds)
+    njmax: int = 64  # constraint rows per world
     solver_iterations: int = 20
     ls_iterations: int = 10
     ground_friction: float = 1.0
