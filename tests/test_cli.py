@@ -82,7 +82,7 @@ def test_overrides_set_add_and_remove_keys():
 
 def test_curriculum_group_selects_a_file():
     assert load_run_config(["task=drive", "curriculum=none"])["env"]["curriculum"] == {}
-    with pytest.raises(ConfigError, match="valid: drive, none"):
+    with pytest.raises(ConfigError, match=r"valid: drive, (.*, )?none"):
         load_run_config(["task=drive", "curriculum=nope"])
 
 

@@ -4,19 +4,21 @@ Twist policies (drive): ``env.num_envs=50 seconds=8 out=<file.json>``: tracking 
 Waypoint policies (jump, multi_jump): ``suite=ablation|courses|laps repeats=<n> seconds=<s> out=<dir>``:
 the jump ablation (``heights=0,0.4,... gaps=0,0.2,... variants=JumpUp,JumpGap,...``), the table courses
 driven along waypoint lists, or laps of an oval with two 75 cm tables (consecutive jumps without a reset);
-``out`` receives ``<suite>.json`` and, for the ablation, ``jump_ablation.png``. ``umv eval --help`` lists the options.
+``out`` receives ``<suite>.json`` and, for the ablation, ``jump_ablation.png``.
+Pose policies (kip_up, kip_down): ``suite=kip repeats=<episodes> out=<dir>``: success rate, peak base height and
+peak motor power (``umv_lab/eval/kip.py``). ``umv eval --help`` lists the options.
 """
 
 from __future__ import annotations
 
 import json
-from pathlib import Path
 from typing import Any
 
 from umv_lab.cli.options import Command, Option, num_envs_option
 from umv_lab.errors import ConfigError
+from umv_lab.eval.report import report
 
-SUITES = ("ablation", "courses", "laps")
+SUITES = ("ablation", "courses", "laps", "kip", "hop", "turn")
 OPTIONS = Command(
     "eval",
     (
@@ -29,12 +31,14 @@ OPTIONS = Command(
             help="simulated time [default: twist 8, ablation 8, courses 25, laps 180]",
         ),
         Option("out", help="twist: a JSON file; waypoint: a directory for <suite>.json (and the ablation's plot)"),
-        Option("suite", help="waypoint: which evaluation [default ablation]", choices=SUITES),
+        Option(
+            "suite", help="waypoint: which evaluation [default ablation]; pose: kip; guided: hop, turn", choices=SUITES
+        ),
         Option(
             "repeats",
             "int",
             positive=True,
-            help="waypoint: episodes per point [default: ablation 20, courses 4, laps 8]",
+            help="waypoint: episodes per point [default: ablation 20, courses 4, laps 8]; kip: episodes [default 500]",
         ),
         Option("heights", "floats", help="ablation: table heights [m] [default 0-1.6 every 0.2]"),
         Option("gaps", "floats", help="ablation: gaps [m] between two 40 cm tables [default 0-1 every 0.2]"),
@@ -61,8 +65,14 @@ def run_eval(args: list[str]) -> int:
     formulation = _formulation_of(opts["checkpoint"])
     if formulation == "waypoint":
         return _run_waypoint(opts, overrides)
+    if formulation == "guided":
+        return _run_guided(opts, overrides)
+    if formulation == "pose":
+        return _run_kip(opts, overrides)
     if formulation != "twist":
-        raise ConfigError(f"eval: formulation '{formulation}' has no evaluation yet; available for: twist, waypoint")
+        raise ConfigError(
+            f"eval: formulation '{formulation}' has no evaluation yet; available for: twist, waypoint, pose, guided"
+        )
     return _run_twist(opts, overrides)
 
 
@@ -105,6 +115,8 @@ def _run_waypoint(opts: dict[str, Any], overrides: list[str]) -> int:
     from umv_lab.rl.policy import load_trained
 
     suite = opts["suite"] or "ablation"
+    if suite == "kip":
+        raise ConfigError("eval: suite=kip is for pose policies (kip_up, kip_down)")
     if opts["env.num_envs"]:
         raise ConfigError("eval: waypoint suites size the batch themselves; use repeats=<episodes per point>")
     if suite == "ablation":
@@ -133,14 +145,30 @@ def _run_waypoint(opts: dict[str, Any], overrides: list[str]) -> int:
         seconds = opts["seconds"] or 180.0
         result = waypoints.evaluate_courses(env, actor, (waypoints.LAPS,), (0.0,), seconds=seconds)
         print(f"laps of {opts['checkpoint']}: success (waypoints reached, time to the last, jumps)")
-    print(result.table())
-    summary = result.summary()
-    print(json.dumps(summary))
-    if opts["out"]:
-        out = Path(opts["out"])
-        out.mkdir(parents=True, exist_ok=True)
-        with open(out / f"{suite}.json", "w") as f:
-            json.dump({"checkpoint": opts["checkpoint"], "suite": suite, **summary}, f, indent=2)
-        if suite == "ablation":
-            print(f"plot: {result.plot(out / 'jump_ablation.png')}")
+    out = report(result, opts["checkpoint"], suite, opts["out"])
+    if out is not None and suite == "ablation":
+        print(f"plot: {result.plot(out / 'jump_ablation.png')}")
     return 0
+
+
+def _run_kip(opts: dict[str, Any], overrides: list[str]) -> int:
+    from umv_lab.eval import kip
+    from umv_lab.rl.policy import load_trained
+
+    if (opts["suite"] or "kip") != "kip":
+        raise ConfigError(f"eval: pose policies have suite=kip only, not '{opts['suite']}'")
+    if opts["env.num_envs"]:
+        raise ConfigError("eval: suite=kip sizes the batch itself; use repeats=<episodes>")
+    episodes = opts["repeats"] or 500
+    cfg, env, actor = load_trained(opts["checkpoint"], [f"env.num_envs={episodes}", *overrides])
+    result = kip.evaluate_kip(env, actor, kip.goal_of(cfg))
+    print(f"kip evaluation of {opts['checkpoint']} ({cfg['task']}): verdict {result.verdict_s:.1f} s after the reset")
+    report(result, opts["checkpoint"], "kip", opts["out"])
+    return 0
+
+
+def _run_guided(opts: dict[str, Any], overrides: list[str]) -> int:
+    """``suite=hop|turn``: one episode per env (``env.num_envs``, default 500), docs/guided_tasks.md."""
+    from umv_lab.eval.guided import run_guided_suite
+
+    return run_guided_suite(opts, overrides)

@@ -1,0 +1,169 @@
+"""Guided tracking: the Hermite guideline, its arc-length table and anchoring, the guideline command, and the
+hop / turn evaluations on an untrained policy."""
+
+from __future__ import annotations
+
+import json
+import math
+from types import SimpleNamespace
+
+import pytest
+import torch
+
+from umv_lab.mdp.guideline import Anchor, Guideline, hermite, hop_guideline, three_point_turn_guideline
+from umv_lab.mdp.guideline_command import GuidelineCommand
+from umv_lab.utils.math import quat_from_euler_xyz, yaw_from_quat
+
+
+def _random_guideline(seed: int = 0) -> tuple[Guideline, torch.Tensor, torch.Tensor, torch.Tensor]:
+    gen = torch.Generator().manual_seed(seed)
+    knots = torch.cumsum(torch.rand(5, 3, generator=gen) + 0.2, 0)
+    t_out = torch.randn(5, 3, generator=gen)
+    t_in = torch.randn(5, 3, generator=gen)
+    return Guideline(knots, t_out, t_in), knots, t_out, t_in
+
+
+def test_curve_passes_through_its_knots_with_its_tangents():
+    g, knots, t_out, t_in = _random_guideline()
+    ks = torch.arange(5, dtype=torch.float32)
+    torch.testing.assert_close(g.point_at_g(ks), knots, atol=1e-5, rtol=0)
+    # leaving knot i (i < 4) with its out-tangent, arriving at knot i + 1 with its in-tangent
+    torch.testing.assert_close(g.tangent_at_g(ks[:-1]), t_out[:-1], atol=1e-5, rtol=0)
+    arrive = g.tangent_at_g(ks[1:] - 1e-6)
+    torch.testing.assert_close(arrive, t_in[1:], atol=1e-4, rtol=0)
+
+
+def test_arc_length_matches_a_fine_polyline():
+    g, knots, t_out, t_in = _random_guideline(1)
+    u = torch.linspace(0, 1, 20001)
+    total = 0.0
+    for i in range(4):
+        p = hermite(
+            knots[i].expand(len(u), 3),
+            t_out[i].expand(len(u), 3),
+            knots[i + 1].expand(len(u), 3),
+            t_in[i + 1].expand(len(u), 3),
+            u,
+        )
+        total += float(torch.linalg.vector_norm(p[1:] - p[:-1], dim=1).sum())
+    assert g.length == pytest.approx(total, rel=2e-3)
+    # the table is consistent: arc length between two table points equals the distance along the points
+    s = torch.linspace(0, g.length, 50)
+    torch.testing.assert_close(g.s_of_g(g.g_of_s(s)), s, atol=1e-4, rtol=0)
+    pts = g.point(torch.linspace(0, g.length, 4001))
+    assert float(torch.linalg.vector_norm(pts[1:] - pts[:-1], dim=1).sum()) == pytest.approx(g.length, rel=2e-3)
+
+
+def test_anchoring_maps_points_and_orientations():
+    n = 3
+    anchor = Anchor(n, "cpu")
+    pos = torch.tensor([[1.0, 2.0, 0.3], [0.0, 0.0, 0.0], [-1.0, 5.0, 0.1]])
+    yaw = torch.tensor([math.pi / 2, 0.0, -2.5])
+    anchor.set(torch.tensor([True, True, True]), pos, yaw)
+    forward = torch.tensor([[1.0, 0.0, 0.5]]).expand(n, 3)
+    world = anchor.to_world(forward)
+    torch.testing.assert_close(world[0], torch.tensor([1.0, 3.0, 0.8]), atol=1e-6, rtol=0)  # x turned onto +y
+    torch.testing.assert_close(world[1], torch.tensor([1.0, 0.0, 0.5]), atol=1e-6, rtol=0)
+    torch.testing.assert_close(anchor.to_local(world), forward, atol=1e-5, rtol=0)
+    local_q = quat_from_euler_xyz(torch.zeros(n), torch.zeros(n), torch.full((n,), 0.3))
+    torch.testing.assert_close(
+        yaw_from_quat(anchor.quat_to_world(local_q)),
+        torch.atan2(torch.sin(yaw + 0.3), torch.cos(yaw + 0.3)),
+        atol=1e-5,
+        rtol=0,
+    )
+    # a masked set leaves the others alone
+    anchor.set(torch.tensor([False, True, False]), pos + 1.0, yaw + 1.0)
+    assert torch.equal(anchor.pos[0], pos[0]) and torch.equal(anchor.pos[1], pos[1] + 1.0)
+
+
+def test_hop_guideline_reaches_its_apex_and_turn_reverses_the_heading():
+    hop = hop_guideline(apex=0.6, speed=2.0, lead_in=0.5, lead_out=1.0)
+    z = hop.points[:, 2]
+    assert float(z.max()) == pytest.approx(0.6, abs=1e-4) and float(z.min()) >= -1e-6
+    top = hop.points[int(z.argmax())]
+    assert float(top[0]) == pytest.approx(0.5 + (hop.knots[3, 0].item() - 0.5) / 2, abs=0.02)  # mid-hop
+    turn = three_point_turn_guideline(radius=1.2, reverse_radius=1.0)
+    end_yaw = turn.euler(torch.tensor([turn.length]))[0, 2]
+    assert float(end_yaw) == pytest.approx(math.pi, abs=1e-5)
+    torch.testing.assert_close(
+        turn.direction(torch.tensor([turn.length])), torch.tensor([[-1.0, 0.0, 0.0]]), atol=1e-4, rtol=0
+    )
+    # the cusps: the direction of travel flips at knots 1 and 2
+    for k in (1, 2):
+        s = turn.s_of_g(torch.tensor([k - 1e-3, k + 1e-3]))
+        d = turn.direction(s)
+        assert float((d[0] * d[1]).sum()) < -0.9
+
+
+def _fake_env(n: int) -> SimpleNamespace:
+    robot = SimpleNamespace(root_pos=torch.zeros(n, 3), root_quat=torch.tensor([[0.0, 0.0, 0.0, 1.0]]).repeat(n, 1))
+    return SimpleNamespace(num_envs=n, device=torch.device("cpu"), robot=robot)
+
+
+def test_command_anchors_at_the_trigger_tracks_progress_and_completes():
+    n = 2
+    env = _fake_env(n)
+    guide = hop_guideline(apex=0.4)
+    cmd = GuidelineCommand(env, guide, trigger_s=(100.0, 100.0), lookahead=0.3, min_speed=0.5)
+    env.robot.root_pos[:] = torch.tensor([[2.0, 3.0, 0.1], [0.0, 0.0, 0.1]])
+    yaw = torch.tensor([math.pi / 2, 0.0])
+    env.robot.root_quat[:] = quat_from_euler_xyz(torch.zeros(n), torch.zeros(n), yaw)
+    cmd.update(0.02)
+    assert not cmd.active.any() and torch.equal(cmd.command, torch.zeros(n, 1))
+    torch.testing.assert_close(cmd.local_position(), torch.zeros(n, 3))  # the anchor follows before the trigger
+    cmd.fire(torch.tensor([True, False]))
+    cmd.update(0.02)
+    assert cmd.active.tolist() == [True, False] and cmd.command[:, 0].tolist() == [1.0, 0.0]
+    torch.testing.assert_close(cmd.p_goal[0], torch.tensor([2.0, 3.3, 0.1]), atol=1e-3, rtol=0)  # 0.3 m ahead, +y
+    # walk the bike along the anchored guideline: progress grows, the reward d_{t-1} - d_t is positive
+    last = 0.0
+    for s in torch.linspace(0.05, guide.length, 60):
+        world = cmd.anchor.to_world(guide.point(s.expand(n)))
+        env.robot.root_pos[0] = world[0]
+        closing = float(cmd.goal_distance[0] - cmd.distance_to_goal()[0])
+        assert closing > 0.0
+        cmd.update(0.02)
+        assert float(cmd.progress[0]) >= last
+        last = float(cmd.progress[0])
+        if cmd.done[0]:
+            break
+    assert bool(cmd.done[0]) and not bool(cmd.active[0]) and float(cmd.command[0, 0]) == 0.0
+    cmd.reset(torch.tensor([True, True]))
+    assert cmd.metric("success").tolist() == [1.0, 0.0] and cmd.metric("triggered").tolist() == [1.0, 0.0]
+
+
+def test_progress_does_not_jump_across_a_cusp():
+    n = 1
+    env = _fake_env(n)
+    turn = three_point_turn_guideline()
+    cmd = GuidelineCommand(env, turn, trigger_s=(0.0, 0.0), window=0.6)
+    cmd.update(0.02)
+    # a point on the reverse leg close to the first leg's start: with progress 0 it is outside the window
+    s_rev = torch.tensor([turn.s_of_g(torch.tensor([1.9])).item()])
+    env.robot.root_pos[:] = turn.point(s_rev)
+    cmd.update(0.02)
+    assert float(cmd.progress[0]) <= 0.6 + 1e-6
+    assert float(cmd.lag()[0]) == pytest.approx(0.0, abs=1e-6)
+
+
+@pytest.mark.parametrize("task, suite", [("hop", "hop"), ("three_point_turn", "turn")])
+def test_guided_eval_runs_on_an_untrained_policy(task, suite, tmp_path, capsys):
+    from umv_lab.eval.cli import run_eval
+
+    out = tmp_path / "eval"
+    code = run_eval(
+        [
+            f"checkpoint=untrained:{task}",
+            f"suite={suite}",
+            "repeats=4",
+            "seconds=1.0",
+            "sim.device=cpu",
+            f"out={out}",
+            "env.commands.guide.params.trigger_s=[0.1,0.2]",
+        ]
+    )
+    assert code == 0
+    result = json.loads((out / f"{suite}.json").read_text())
+    assert result["suite"] == suite and result["episodes"] == 4 and 0.0 <= result["success"] <= 1.0
+    assert sum(result["failures"].values()) == 4 - round(4 * result["success"])

@@ -1,0 +1,163 @@
+"""Success rates of the pose-reaching kip policies (``umv eval suite=kip``; definitions in docs/kip_tasks.md).
+
+Every world starts from the task's reset (its randomisation included), in evaluation mode (every termination on,
+no pushes, no time-outs), with the stunt trigger fixed at ``trigger_s``. The verdict is taken once, at
+``trigger_s + WINDOW_S + SETTLE_S`` (the orchestrator's 0.8 s plus a 1 s settle), on the state then, and a world
+that terminated before that counts as a failure.
+
+- kip up (goal ``upright``): both wheels in contact, the head not, base projected gravity z < -0.9, |v_x| < 0.3 m/s.
+- kip down (goal ``inverted``): the head in contact, neither wheel, base projected gravity z > 0.7 (within ~45 deg of
+  upside down), base speed < 0.3 m/s (at rest).
+
+Also reported, over the episode up to the verdict (worlds still running): the peak base (root) height and the
+peak mechanical motor power (sum of joint torque x speed at each policy step's last substep; the electrical peak
+over all substeps beside it).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import Any
+
+import torch
+
+from umv_lab.rl.policy import act
+
+WINDOW_S = 0.8  # s: the orchestrator's time for a kip [P]
+SETTLE_S = 1.0  # s: then the robot must rest in the goal pose
+TRIGGER_S = 0.5  # s: the trigger fires this long after the reset (the start pose settled)
+CONTACT_N = 5.0  # N: a body counts as in contact above this peak force (the rewards' eps)
+UPRIGHT_GZ = -0.9  # base projected gravity z below this: upright
+INVERTED_GZ = 0.7  # above this: upside down
+MAX_SPEED = 0.3  # m/s
+GOALS = ("upright", "inverted")
+
+
+def kip_up_success(
+    g_z: torch.Tensor, head_force: torch.Tensor, wheel_forces: torch.Tensor, v_x: torch.Tensor, failed: torch.Tensor
+) -> torch.Tensor:
+    """``(N,)`` bool: upright on both wheels (``wheel_forces (N, 2)``), the head off the ground, |v_x| < 0.3 m/s,
+    no failure."""
+    return (
+        (g_z < UPRIGHT_GZ)
+        & (wheel_forces > CONTACT_N).all(1)
+        & (head_force <= CONTACT_N)
+        & (v_x.abs() < MAX_SPEED)
+        & ~failed
+    )
+
+
+def kip_down_success(
+    g_z: torch.Tensor, head_force: torch.Tensor, wheel_forces: torch.Tensor, speed: torch.Tensor, failed: torch.Tensor
+) -> torch.Tensor:
+    """``(N,)`` bool: at rest upside down on the head, neither wheel on the ground, no failure."""
+    return (
+        (g_z > INVERTED_GZ)
+        & (head_force > CONTACT_N)
+        & (wheel_forces <= CONTACT_N).all(1)
+        & (speed < MAX_SPEED)
+        & ~failed
+    )
+
+
+def goal_of(cfg: dict[str, Any]) -> str:
+    """``upright`` when the task's upright contact reward is active after the trigger (kip up), else ``inverted``."""
+    term = (cfg["env"].get("rewards") or {}).get("upright_contacts")
+    if term is None:
+        raise ValueError("not a kip task: it has no 'upright_contacts' reward")
+    return "upright" if (term.get("params") or {}).get("active", "after") == "after" else "inverted"
+
+
+@dataclass
+class KipResult:
+    """Per-world verdicts and peaks of one evaluation."""
+
+    goal: str
+    success: torch.Tensor  # (N,) bool
+    failed: torch.Tensor  # (N,) bool: terminated before the verdict
+    peak_root_z: torch.Tensor  # (N,) m
+    start_root_z: torch.Tensor  # (N,) m
+    peak_mech_power: torch.Tensor  # (N,) W
+    peak_elec_power: torch.Tensor  # (N,) W
+    termination_counts: dict[str, int]
+    trigger_s: float
+    verdict_s: float
+
+    def summary(self) -> dict[str, Any]:
+        n = self.success.numel()
+        return {
+            "goal": self.goal,
+            "episodes": n,
+            "success_rate": float(self.success.float().mean()),
+            "terminated_rate": float(self.failed.float().mean()),
+            "peak_base_height_m": float(self.peak_root_z.max()),
+            "mean_peak_base_height_m": float(self.peak_root_z.mean()),
+            "mean_start_base_height_m": float(self.start_root_z.mean()),
+            "peak_mech_power_w": float(self.peak_mech_power.max()),
+            "mean_peak_mech_power_w": float(self.peak_mech_power.mean()),
+            "peak_elec_power_w": float(self.peak_elec_power.max()),
+            "terminations": self.termination_counts,
+            "trigger_s": self.trigger_s,
+            "verdict_s": self.verdict_s,
+        }
+
+    def table(self) -> str:
+        s = self.summary()
+        return "\n".join(
+            [
+                "| goal | episodes | success | terminated | peak base height [m] | peak mech. power [W] |",
+                "|---|---|---|---|---|---|",
+                f"| {s['goal']} | {s['episodes']} | {s['success_rate']:.3f} | {s['terminated_rate']:.3f} "
+                f"| {s['peak_base_height_m']:.3f} (mean {s['mean_peak_base_height_m']:.3f}) "
+                f"| {s['peak_mech_power_w']:.0f} (mean {s['mean_peak_mech_power_w']:.0f}) |",
+            ]
+        )
+
+
+@torch.no_grad()
+def evaluate_kip(env: Any, actor: Any, goal: str, command: str = "stunt", trigger_s: float = TRIGGER_S) -> KipResult:
+    """Run every world once to the verdict at ``trigger_s + WINDOW_S + SETTLE_S`` under ``actor``."""
+    if goal not in GOALS:
+        raise ValueError(f"goal must be one of {', '.join(GOALS)}, got '{goal}'")
+    env.set_evaluation_mode()
+    env.command_manager.term(command).set_trigger_range((trigger_s, trigger_s))
+    obs = env.reset()
+    n, dev = env.num_envs, env.device
+    robot, act_model, contacts = env.robot, env.sim.actuator, env.sim.contacts
+    names = env.termination_manager.names
+    alive = torch.ones(n, dtype=torch.bool, device=dev)
+    ended_by = torch.zeros(n, len(names), dtype=torch.bool, device=dev)
+    start_z = robot.root_pos[:, 2].clone()
+    peak_z = start_z.clone()
+    peak_mech = torch.zeros(n, device=dev)
+    peak_elec = torch.zeros(n, device=dev)
+    verdict_s = trigger_s + WINDOW_S + SETTLE_S
+    for _ in range(math.ceil(verdict_s / env.step_dt - 1e-9)):
+        obs, _, dones, _ = env.step(act(actor, obs, n))
+        ended_by |= env.termination_manager.table & (alive & dones).unsqueeze(1)
+        alive &= ~dones
+        peak_z = torch.where(alive, torch.maximum(peak_z, robot.root_pos[:, 2]), peak_z)
+        peak_mech = torch.where(alive, torch.maximum(peak_mech, act_model.mechanical_power), peak_mech)
+        peak_elec = torch.where(alive, torch.maximum(peak_elec, act_model.peak_power), peak_elec)
+    failed = ~alive
+    head = contacts.peak[:, contacts.column("head")]
+    wheels = contacts.peak[:, [contacts.column("front_wheel"), contacts.column("rear_wheel")]]
+    g_z = robot.projected_gravity[:, 2]
+    if goal == "upright":
+        success = kip_up_success(g_z, head, wheels, robot.root_lin_vel_b[:, 0], failed)
+    else:
+        success = kip_down_success(g_z, head, wheels, torch.linalg.vector_norm(robot.root_lin_vel_w, dim=1), failed)
+    counts = {name: int(c) for name, c in zip(names, ended_by.sum(0).tolist()) if c}
+    return KipResult(
+        goal=goal,
+        success=success.cpu(),
+        failed=failed.cpu(),
+        peak_root_z=peak_z.cpu(),
+        start_root_z=start_z.cpu(),
+        peak_mech_power=peak_mech.cpu(),
+        peak_elec_power=peak_elec.cpu(),
+        termination_counts=counts,
+        trigger_s=trigger_s,
+        verdict_s=verdict_s,
+    )

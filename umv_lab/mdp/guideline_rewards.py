@@ -1,0 +1,45 @@
+"""Rewards of guided tracking (Table S6) that exist for the guideline; the style and regularisation rows use the
+shared terms of ``rewards.py``. Readings of the rows: ``docs/guided_tasks.md``."""
+
+from __future__ import annotations
+
+from typing import Any
+
+import torch
+
+from umv_lab.managers.registry import register
+from umv_lab.mdp import kernels
+
+
+@register("reward")
+def guideline_progress(env: Any, command: str = "guide") -> torch.Tensor:
+    """Table S6(A) "guideline tracking", read as ``d_{t-1} - d_t`` with ``d = ||x_bike - p_goal||`` and
+    ``p_goal`` of the last command update: positive when the bike closed in on the tracking point. 0 outside
+    the guideline (before the trigger, after completion)."""
+    cmd = env.command_manager.term(command)
+    return (cmd.goal_distance - cmd.distance_to_goal()) * cmd.active.float()
+
+
+@register("reward")
+def keyframe_orientation_exp(env: Any, command: str = "guide", sigma: float = 1.0) -> torch.Tensor:
+    """Table S6(A) "keyframe orientation tracking" ``exp(-2 arccos(|q_t . q_i|) / sigma^2)`` (the minus sign a
+    tracking kernel needs; ``2 arccos|q_t . q_i|`` is the angle between the bike's orientation and the key
+    orientation at the progress). 0 outside the guideline."""
+    cmd = env.command_manager.term(command)
+    return kernels.exp_kernel(cmd.orientation_error(), sigma) * cmd.active.float()
+
+
+@register("reward")
+def guided_lin_vel_x_exp(env: Any, twist: str = "twist", command: str = "guide", sigma: float = 1.0) -> torch.Tensor:
+    """``exp(-|v_x - v_c^x| / sigma^2)`` while the guideline is not running (before the trigger, after
+    completion): the drive's forward-speed row (Table S5) for the twist command that Table S1 gives guided
+    tracking; Table S6 has no row for it (docs/guided_tasks.md)."""
+    cmd = env.command_manager.term(command)
+    error = env.robot.root_lin_vel_b[:, 0] - env.command_manager.get(twist)[:, 0]
+    return kernels.exp_kernel(error, sigma) * (~cmd.active).float()
+
+
+@register("reward")
+def joint_vel_above(env: Any, joint: str, limit: float) -> torch.Tensor:
+    """``1`` when ``|qd_joint| > limit`` (Table S6(C) "q_w velocity limit", 77 rad/s)."""
+    return (env.robot.joint_vel[:, env.robot.joint_index(joint)].abs() > limit).float()
