@@ -109,9 +109,7 @@ def upside_down_contacts(
     active: str = "before",
 ) -> torch.Tensor:
     """``I(F_head > eps1) I(F_wheels <= eps2)``: the head on the ground, neither wheel (Table S4(A))."""
-    head, wheels = _forces(env)
-    value = (head > head_threshold) & (wheels <= wheel_threshold).all(1)
-    return value.float() * stunt_gate(env, command, active)
+    return _contact_state(env, True, head_threshold, wheel_threshold) * stunt_gate(env, command, active)
 
 
 @register("reward")
@@ -123,9 +121,16 @@ def upright_contacts(
     active: str = "after",
 ) -> torch.Tensor:
     """``I(F_head <= eps3) I(F_wheels > eps4)``: both wheels on the ground, the head off it (Table S4(B))."""
+    return _contact_state(env, False, head_threshold, wheel_threshold) * stunt_gate(env, command, active)
+
+
+def _contact_state(env: Any, on_head: bool, head_threshold: float, wheel_threshold: float) -> torch.Tensor:
+    """1 where the robot rests on its head with no wheel down (``on_head``) or on both wheels with the head
+    up, else 0 ``(N,)``."""
     head, wheels = _forces(env)
-    value = (head <= head_threshold) & (wheels > wheel_threshold).all(1)
-    return value.float() * stunt_gate(env, command, active)
+    if on_head:
+        return ((head > head_threshold) & (wheels <= wheel_threshold).all(1)).float()
+    return ((head <= head_threshold) & (wheels > wheel_threshold).all(1)).float()
 
 
 @register("reward")
