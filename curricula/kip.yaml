@@ -16,7 +16,7 @@ head_pos_limit:
 motor_velocity:                 # 4000 -> 5000: motor speed over no-load speed, 1.5x -> 1.0x
   func: termination_param_ramp
   params: {term: motor_velocity, param: ratio, start: 1.5, end: 1.0, from_iteration: 4000, to_iteration: 5000}
-motor_effort:                   # 5500 -> 6500: PD command over the torque-speed envelope, 4x -> 2x (jump's final 2x)
+motor_effort:                   # 5500 -> 6500: PD command over the stall torque, 4x -> 2x (jump's final 2x)
   func: termination_param_ramp
   params: {term: motor_effort, param: ratio, start: 4.0, end: 2.0, from_iteration: 5500, to_iteration: 6500}
 head_neck_torque:               # 6500 -> 7500: applied torque over the joint's stall torque alone, 2.0x -> 1.25x

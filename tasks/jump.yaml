@@ -101,9 +101,10 @@ env:
     # (a) fin joints position limit: the fins are not modelled (serial robot, umv_lab/robot/params.py): no term
     head_contact:     {func: body_contact, params: {bodies: [head], threshold: 1.0}}                 # (b) ground collision, head only
     ang_vel_limit:    {func: base_ang_vel_limit, params: {limit: 10.0}, enabled: false}              # (b) orientation rate, on after 5000 it; limit not in the paper
-    # (c) motor effort limit: the PD command beyond 2x the torque-speed envelope (the open-loop 1 m table jump of
-    # `umv robot check` reaches 1.78x; at 1x it would end at its wheelie). docs/paper_deviations.md
-    motor_effort:     {func: motor_effort_limit, params: {ratio: 2.0}}
+    # (c) motor effort limit: the PD command beyond 2x the joint's stall torque (current-limited, at rest). The
+    # check's open-loop jumps reach 1.16x (standing) and 1.36x (1 m table), the open-loop kip up 1.72x. Against
+    # the speed-dependent envelope (reference: envelope) any push at full speed breaks any ratio. docs/paper_deviations.md
+    motor_effort:     {func: motor_effort_limit, params: {ratio: 2.0, reference: stall}}
     # (d) high contact velocity, read as a wheel impact-force limit, on after 6000 it. 3500 N: a passive flat
     # drop gave 2170 N from 0.5 m and 2860 N from 1.0 m (~1.6 m extrapolated), so 1 m tables stay feasible.
     wheel_impact:     {func: wheel_contact_force_limit, params: {threshold: 3500.0}, enabled: false}

@@ -88,7 +88,7 @@ env:
     base_contact:     {func: body_contact, params: {bodies: [bike], threshold: 1.0}}                 # (b) base & neck (no neck collider)
     ang_vel_limit:    {func: base_ang_vel_limit, params: {limit: 20.0}}                              # (b) limit not in the paper
     roll_limit:       {func: base_roll_limit, params: {limit: 1.0}}                                  # (b) inverted roll, |g_y| > sin 1 rad
-    motor_effort:     {func: motor_effort_limit, params: {ratio: 2.0}, enabled: false}               # (c) ramp 5500-6500 it
+    motor_effort:     {func: motor_effort_limit, params: {ratio: 2.0, reference: stall}, enabled: false}               # (c) ramp 5500-6500 it
     motor_velocity:   {func: motor_velocity_limit, params: {ratio: 1.0}, enabled: false}             # (c) ramp 4000-5000 it
     head_neck_torque: {func: joint_torque_limit, params: {joints: [q_h, q_n], ratio: 1.25}, enabled: false}  # (c) ramp 6500-7500 it
     wheel_impact:     {func: wheel_contact_force_limit, params: {threshold: 3500.0}}                 # (d) high contact velocity, as jump

@@ -93,7 +93,7 @@ env:
     time_out:         {func: time_out, time_out: true}
     neck_pos_limit:   {func: joint_pos_limit, params: {joint: q_n, margin: 0.05}, enabled: false}     # (a) 2000 it after success
     head_pos_limit:   {func: joint_pos_limit, params: {joint: q_h, margin: 0.05}, enabled: false}     # (a) 2000 it after success
-    motor_effort:     {func: motor_effort_limit, params: {ratio: 2.0}, enabled: false}                # (c) 3000 it after success; 2x as jump
+    motor_effort:     {func: motor_effort_limit, params: {ratio: 2.0, reference: stall}, enabled: false}                # (c) 3000 it after success; 2x as jump
     wheel_impact:     {func: wheel_contact_force_limit, params: {threshold: 3500.0}, enabled: false}  # (d) 500 it after success; as jump
     guideline_deviation: {func: guideline_deviation, params: {command: guide, margin: 0.5, max_lag: 1.0}}  # (d) margins: docs/guided_tasks.md
     keyframe_deviation: {func: keyframe_deviation, params: {command: guide, margin: 0.8}}               # (d) rad

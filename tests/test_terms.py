@@ -9,6 +9,7 @@ import torch
 
 from umv_lab.mdp.events import randomize_pd_gains
 from umv_lab.mdp.rewards import contact_force_above, joint_power_l1
+from umv_lab.mdp.terminations import motor_effort_limit
 
 
 def _stand_in(**parts) -> SimpleNamespace:
@@ -44,6 +45,22 @@ def test_joint_power_is_the_sum_of_absolute_torque_times_velocity():
     # |tau * qd| per joint: q_s 1*1, q_w 2*3, q_h 3*2, q_n 4*10
     assert joint_power_l1(env).tolist() == pytest.approx([53.0, 0.0, 2 + 4 + 3 + 1])
     assert joint_power_l1(env, ["q_w", "q_n"]).tolist() == pytest.approx([46.0, 0.0, 5.0])
+
+
+def test_motor_effort_against_the_stall_torque_ignores_the_back_emf_limit():
+    stall = torch.tensor([10.0, 400.0])
+    tau_cmd = torch.tensor([[5.0, 700.0], [5.0, 900.0], [25.0, 0.0]])
+    envelope = torch.tensor([[10.0, 1e-3], [10.0, 400.0], [10.0, 400.0]])  # world 0: the neck at full speed
+    actuator = SimpleNamespace(tau_cmd=tau_cmd, tau_limit=envelope, stall_torque=stall, strength=torch.ones(3, 2))
+    env = _stand_in(sim=SimpleNamespace(actuator=actuator))
+    # the envelope reading ends world 0 however small its command is against what the motors can ever give
+    assert motor_effort_limit(env, ratio=2.0).tolist() == [True, True, True]
+    # against 2x the stall torque: 700 < 800 Nm passes, 900 Nm and 25 > 20 Nm do not
+    assert motor_effort_limit(env, ratio=2.0, reference="stall").tolist() == [False, True, True]
+    actuator.strength = torch.full((3, 2), 0.5)  # weaker motors (tau_cmd is already scaled by the actuator)
+    assert motor_effort_limit(env, ratio=2.0, reference="stall").tolist() == [True, True, True]
+    with pytest.raises(ValueError, match="valid: envelope, stall"):
+        motor_effort_limit(env, reference="peak")
 
 
 def test_randomize_pd_gains_scales_stiffness_and_damping_independently(fresh_sim):

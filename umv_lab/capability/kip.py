@@ -96,7 +96,8 @@ class ProbeResult:
     peak_ang_vel: float  # rad/s: base angular speed
     peak_mech_power: float  # W: sum of joint torque x speed (latest substep of each policy step)
     peak_elec_power: float  # W: from the battery, over the substeps
-    peak_effort_ratio: float  # max |tau_cmd| / tau_limit
+    peak_effort_ratio: float  # max |tau_cmd| / tau_limit (the envelope at the current speed)
+    peak_command_stall_ratio: float  # max |tau_cmd| / stall torque (current-limited, speed-independent)
     peak_torque_ratio: dict[str, float]  # max |tau| / stall torque of q_h, q_n
     peak_motor_speed_ratio: float  # max motor speed / no-load speed
     profile: list[float]  # the knots: (neck, head, wheel) setpoints per segment
@@ -121,7 +122,7 @@ def rollout(env: Any, params: torch.Tensor) -> tuple[torch.Tensor, dict[str, Any
     hold, seg, tail = (round(s / env.step_dt) for s in (HOLD_S, SEGMENT_S, SETTLE_S))
     start_z = robot.root_pos[:, 2].clone()
     peak_z = start_z.clone()
-    rec = {k: torch.zeros(n) for k in ("ang_vel", "mech", "elec", "effort", "speed")}
+    rec = {k: torch.zeros(n) for k in ("ang_vel", "mech", "elec", "effort", "command_stall", "speed")}
     rec["torque"] = torch.zeros(n, 2)
     failed = torch.zeros(n, dtype=torch.bool)
     ended_by = torch.zeros(n, len(env.termination_manager.names), dtype=torch.bool)
@@ -137,6 +138,7 @@ def rollout(env: Any, params: torch.Tensor) -> tuple[torch.Tensor, dict[str, Any
         rec["mech"] = torch.maximum(rec["mech"], act.mechanical_power)
         rec["elec"] = torch.maximum(rec["elec"], act.peak_power)
         rec["effort"] = torch.maximum(rec["effort"], (act.tau_cmd.abs() / act.tau_limit.clamp(min=1e-6)).amax(1))
+        rec["command_stall"] = torch.maximum(rec["command_stall"], (act.tau_cmd.abs() / act.stall_torque).amax(1))
         rec["speed"] = torch.maximum(rec["speed"], (act.motor_speed.abs() / no_load_speed(env)).amax(1))
         rec["torque"] = torch.maximum(rec["torque"], act.tau[:, tq].abs() / act.stall_torque[tq])
     s = _state(env)
@@ -208,6 +210,7 @@ def probe(
         peak_mech_power=float(rec["mech"][0]),
         peak_elec_power=float(rec["elec"][0]),
         peak_effort_ratio=float(rec["effort"][0]),
+        peak_command_stall_ratio=float(rec["command_stall"][0]),
         peak_torque_ratio={"q_h": float(rec["torque"][0, 0]), "q_n": float(rec["torque"][0, 1])},
         peak_motor_speed_ratio=float(rec["speed"][0]),
         profile=[round(float(x), 4) for x in best],

@@ -46,9 +46,18 @@ def base_ang_vel_limit(env: Any, limit: float = 10.0) -> torch.Tensor:
 
 
 @register("termination")
-def motor_effort_limit(env: Any, ratio: float = 1.0) -> torch.Tensor:
-    """A PD torque command beyond ``ratio`` times the torque-speed envelope on any actuated joint."""
+def motor_effort_limit(env: Any, ratio: float = 1.0, reference: str = "envelope") -> torch.Tensor:
+    """A PD torque command beyond ``ratio`` times a motor reference on any actuated joint.
+
+    ``reference``: ``"envelope"``, the torque the motors can give at their present speed (it falls to zero at
+    the back-EMF limit, so a push at full speed exceeds any ratio), or ``"stall"``, the joint's current-limited
+    torque at rest (speed-independent). docs/paper_deviations.md gives the reading the tasks use.
+    """
     act = env.sim.actuator
+    if reference == "stall":
+        return (act.tau_cmd.abs() > ratio * act.stall_torque * act.strength + 1e-6).any(1)
+    if reference != "envelope":
+        raise ValueError(f"motor_effort_limit: unknown reference '{reference}'; valid: envelope, stall")
     return (act.tau_cmd.abs() > ratio * act.tau_limit + 1e-6).any(1)
 
 
