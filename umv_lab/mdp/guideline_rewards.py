@@ -9,6 +9,7 @@ import torch
 
 from umv_lab.managers.registry import register
 from umv_lab.mdp import kernels
+from umv_lab.mdp.rewards import track_lin_vel_x_exp
 
 
 @register("reward")
@@ -35,11 +36,4 @@ def guided_lin_vel_x_exp(env: Any, twist: str = "twist", command: str = "guide",
     completion): the drive's forward-speed row (Table S5) for the twist command that Table S1 gives guided
     tracking; Table S6 has no row for it (docs/guided_tasks.md)."""
     cmd = env.command_manager.term(command)
-    error = env.robot.root_lin_vel_b[:, 0] - env.command_manager.get(twist)[:, 0]
-    return kernels.exp_kernel(error, sigma) * (~cmd.active).float()
-
-
-@register("reward")
-def joint_vel_above(env: Any, joint: str, limit: float) -> torch.Tensor:
-    """``1`` when ``|qd_joint| > limit`` (Table S6(C) "q_w velocity limit", 77 rad/s)."""
-    return (env.robot.joint_vel[:, env.robot.joint_index(joint)].abs() > limit).float()
+    return track_lin_vel_x_exp(env, twist, sigma) * (~cmd.active).float()

@@ -22,6 +22,7 @@ from umv_lab.errors import ConfigError
 from umv_lab.managers.registry import register
 from umv_lab.mdp import kernels
 from umv_lab.mdp.indexing import actuator_columns, cached_tensor, contact_columns
+from umv_lab.mdp.rewards import contact_force_above
 from umv_lab.mdp.sampling import uniform
 from umv_lab.utils.math import quat_rotate_inverse
 
@@ -138,8 +139,7 @@ def head_contact_above(
     env: Any, threshold: float = 100.0, command: str = "stunt", active: str = "after"
 ) -> torch.Tensor:
     """``I(F_head > eps5)``: a hard head contact (Table S4(B) penalty, negative weight)."""
-    head, _ = _forces(env)
-    return (head > threshold).float() * stunt_gate(env, command, active)
+    return contact_force_above(env, ["head"], threshold) * stunt_gate(env, command, active)
 
 
 @register("reward")

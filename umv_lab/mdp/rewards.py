@@ -55,6 +55,12 @@ def joint_vel_l1(env: Any, joints: list) -> torch.Tensor:
 
 
 @register("reward")
+def joint_vel_above(env: Any, joint: str, limit: float) -> torch.Tensor:
+    """``1`` when ``|qd_joint| > limit`` (Table S6(C) "q_w velocity limit", 77 rad/s)."""
+    return (env.robot.joint_vel[:, joint_columns(env, [joint])[0]].abs() > limit).float()
+
+
+@register("reward")
 def joint_power_l1(env: Any, joints: list | None = None) -> torch.Tensor:
     """Mechanical power ``sum_j |tau_j * qd_j|``."""
     act = env.sim.actuator
