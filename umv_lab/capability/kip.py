@@ -23,6 +23,9 @@ from typing import Any
 
 import torch
 
+from umv_lab.cli.options import Command, Option
+from umv_lab.errors import ConfigError
+
 KNOTS = 6
 SEGMENT_S = 0.15  # s per knot: the whole profile spans 0.9 s (hardware kip up: about 0.8 s [P orchestrator])
 HOLD_S = 0.2  # s at rest on the head before the profile starts
@@ -188,7 +191,7 @@ def probe(
         dim=3 * KNOTS,
         population=population,
         iterations=iterations,
-        elites=elites,
+        elites=min(elites, population),
         init_std=0.7,
         seed=seed,
         log=log,
@@ -219,16 +222,31 @@ def probe(
     )
 
 
+OPTIONS = Command(
+    "kip probe",
+    (
+        Option("population", "int", 64, "worlds of the search", positive=True),
+        Option("iterations", "int", 12, "search iterations", positive=True),
+        Option("rules", "bool", False, "every termination of the task on at its final threshold"),
+        Option("out", help="also write the best kip's figures to this JSON file"),
+    ),
+    usage="[name=value ...]",
+    program="python -m umv_lab.capability.kip",
+)
+
+
 def main(argv: list[str]) -> int:
-    """``population=``, ``iterations=``, ``rules=true|false``, ``out=``: print the settled start pose and the best
-    open-loop kip."""
-    opts = dict(a.split("=", 1) for a in argv)
+    """Print the settled start pose and the best open-loop kip (options: :data:`OPTIONS`)."""
+    try:
+        opts, _ = OPTIONS.parse(argv)
+    except ConfigError as e:
+        print(f"{e}\n{OPTIONS.help()}", file=sys.stderr)
+        return 2
     print("start pose at rest (zero actions, 2 s):", json.dumps(settle(), indent=1), flush=True)
-    rules = opts.get("rules", "false") == "true"
-    result = probe(int(opts.get("population", 64)), int(opts.get("iterations", 12)), rules=rules)
+    result = probe(opts["population"], opts["iterations"], rules=opts["rules"])
     text = json.dumps(asdict(result), indent=1)
     print(text)
-    if "out" in opts:
+    if opts["out"]:
         with open(opts["out"], "w") as f:
             f.write(text)
     return 0

@@ -101,12 +101,14 @@ def _text(value: Any) -> str:
 
 @dataclass(frozen=True)
 class Command:
-    """A command's options; ``overrides``: it also takes configuration overrides."""
+    """A command's options; ``overrides``: it also takes configuration overrides; ``program``: what the usage
+    line starts with (a script outside ``umv`` names itself, e.g. ``python -m umv_lab.capability.kip``)."""
 
     name: str
     options: tuple[Option, ...]
     overrides: bool = False
     usage: str = ""
+    program: str = "umv"
 
     def _by_spelling(self) -> dict[str, Option]:
         spelled = {o.name: o for o in self.options}
@@ -158,7 +160,7 @@ class Command:
 
     def help(self) -> str:
         """The command's usage line and its options."""
-        lines = [f"usage: umv {self.usage or self.name}", "options:"]
+        lines = [f"usage: {self.program} {self.usage or self.name}".rstrip(), "options:"]
         lines += [o.usage() for o in self.options]
         if self.overrides:
             lines.append(_OVERRIDE_HINT)
