@@ -16,19 +16,7 @@ from typing import Any
 import numpy as np
 
 from umv_lab.deploy.contract import Contract, ContractError
-
-
-def quat_rotate_inverse(q_xyzw: np.ndarray, v: np.ndarray) -> np.ndarray:
-    """Rotate ``v (3,)`` by the inverse of the unit quaternion ``q`` (x, y, z, w)."""
-    xyz, w = q_xyzw[:3], q_xyzw[3]
-    t = 2.0 * np.cross(xyz, v)
-    return v - w * t + np.cross(xyz, t)
-
-
-def yaw_from_quat(q_xyzw: np.ndarray) -> float:
-    """Heading (rotation about world z) of a quaternion (x, y, z, w)."""
-    x, y, z, w = q_xyzw
-    return float(np.arctan2(2.0 * (w * z + x * y), 1.0 - 2.0 * (y * y + z * z)))
+from umv_lab.deploy.quat import quat_rotate_inverse, yaw_from_quat
 
 
 @dataclass

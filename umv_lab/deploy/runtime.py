@@ -24,10 +24,10 @@ from umv_lab.deploy.observations import (
     ObsInputs,
     RobotState,
     build_observation,
-    quat_rotate_inverse,
     terrain_height,
 )
 from umv_lab.deploy.perturbations import PERTURBATIONS, Perturbation, with_physics_rate
+from umv_lab.deploy.quat import quat_from_euler_xyz, quat_rotate, quat_rotate_inverse
 
 TERMINATION_FUNCS = ("time_out", "joint_pos_limit", "joint_vel_limit", "body_contact", "base_ang_vel_limit")
 
@@ -51,28 +51,6 @@ class OnnxPolicy:
         """The raw action ``(A,)`` for one raw observation ``(obs_dim,)``."""
         (actions,) = self.session.run(["actions"], {self.input_name: obs.reshape(1, -1).astype(np.float32)})
         return actions[0].astype(np.float64)
-
-
-def quat_from_euler_xyz(roll: float, pitch: float, yaw: float) -> np.ndarray:
-    """Quaternion (x, y, z, w) of the intrinsic rotation yaw (z), pitch (y), roll (x) (``utils/math.py``)."""
-    cr, sr = math.cos(roll / 2), math.sin(roll / 2)
-    cp, sp = math.cos(pitch / 2), math.sin(pitch / 2)
-    cy, sy = math.cos(yaw / 2), math.sin(yaw / 2)
-    return np.array(
-        [
-            sr * cp * cy - cr * sp * sy,
-            cr * sp * cy + sr * cp * sy,
-            cr * cp * sy - sr * sp * cy,
-            cr * cp * cy + sr * sp * sy,
-        ]
-    )
-
-
-def quat_rotate(q_xyzw: np.ndarray, v: np.ndarray) -> np.ndarray:
-    """Rotate ``v (3,)`` by the unit quaternion ``q`` (x, y, z, w)."""
-    xyz, w = q_xyzw[:3], q_xyzw[3]
-    t = 2.0 * np.cross(xyz, v)
-    return v + w * t + np.cross(xyz, t)
 
 
 @dataclass
