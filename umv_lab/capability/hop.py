@@ -18,7 +18,6 @@ from typing import Any
 import torch
 
 from umv_lab.cli.options import Command, Option
-from umv_lab.errors import ConfigError
 
 PROBE_SPEED = 2.0  # m/s: the approach speed of the probe (a hop while driving)
 PROBE_TARGETS = (0.2, 0.3, 0.4, 0.5, 0.6, 0.7, 0.8)  # m: the Fig. S2(C, D) hop heights
@@ -122,10 +121,8 @@ OPTIONS = Command(
 
 def main(argv: list[str]) -> int:
     """Print the probe's figures as JSON."""
-    try:
-        opts, _ = OPTIONS.parse(argv)
-    except ConfigError as e:
-        print(f"{e}\n{OPTIONS.help()}", file=sys.stderr)
+    opts = OPTIONS.parse_or_usage(argv)
+    if opts is None:
         return 2
     print(json.dumps(run_probe(opts["population"], opts["iterations"]), indent=1, default=float))
     return 0

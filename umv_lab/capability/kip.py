@@ -24,7 +24,6 @@ from typing import Any
 import torch
 
 from umv_lab.cli.options import Command, Option
-from umv_lab.errors import ConfigError
 
 KNOTS = 6
 SEGMENT_S = 0.15  # s per knot: the whole profile spans 0.9 s (hardware kip up: about 0.8 s [P orchestrator])
@@ -237,10 +236,8 @@ OPTIONS = Command(
 
 def main(argv: list[str]) -> int:
     """Print the settled start pose and the best open-loop kip (options: :data:`OPTIONS`)."""
-    try:
-        opts, _ = OPTIONS.parse(argv)
-    except ConfigError as e:
-        print(f"{e}\n{OPTIONS.help()}", file=sys.stderr)
+    opts = OPTIONS.parse_or_usage(argv)
+    if opts is None:
         return 2
     print("start pose at rest (zero actions, 2 s):", json.dumps(settle(), indent=1), flush=True)
     result = probe(opts["population"], opts["iterations"], rules=opts["rules"])

@@ -14,6 +14,7 @@ everywhere (``num_envs=`` is its alias), ``sim.device=`` the device, ``task=`` a
 
 from __future__ import annotations
 
+import sys
 from collections.abc import Sequence
 from dataclasses import dataclass
 from typing import Any
@@ -157,6 +158,16 @@ class Command:
         valid = ", ".join(o.name + "".join(f" (or {a})" for a in o.aliases) for o in self.options) or "none"
         hint = f"; {_OVERRIDE_HINT}" if self.overrides else ""
         return f"{self.name}: unknown option '{key}'{did_you_mean(key, names)}; valid: {valid}{hint}"
+
+    def parse_or_usage(self, args: Sequence[str]) -> dict[str, Any] | None:
+        """The options of a script's ``args`` (no overrides), or None after printing the error and the usage to
+        stderr (the script then exits with 2, as ``umv`` does for a ConfigError)."""
+        try:
+            opts, _ = self.parse(args)
+        except ConfigError as e:
+            print(f"{e}\n{self.help()}", file=sys.stderr)
+            return None
+        return opts
 
     def help(self) -> str:
         """The command's usage line and its options."""
