@@ -171,3 +171,51 @@ def test_eval_suite_kip_runs_an_untrained_policy(tmp_path, capsys):
     assert 0.0 <= result["success_rate"] <= 1.0
     assert result["peak_base_height_m"] >= result["mean_start_base_height_m"] > 0.6  # starts on its head
     assert result["peak_mech_power_w"] >= 0.0 and result["verdict_s"] == pytest.approx(2.3)
+
+
+def test_recorded_states_restore_the_worlds_exactly(kip_env):
+    """A captured state written back (world i from state i mod M) gives the same next steps as the original."""
+    from umv_lab.eval.start_states import StartStates
+
+    env = kip_env
+    env.reset()
+    gen = torch.Generator().manual_seed(3)
+    actions = [torch.rand(env.num_envs, env.action_manager.action_dim, generator=gen) * 2 - 1 for _ in range(15)]
+    for a in actions[:5]:
+        env.step(a)
+    saved = StartStates.capture(env)
+    for a in actions[5:]:
+        env.step(a)
+    first = env.robot.joint_q.clone()
+    saved.apply(env)
+    assert torch.equal(env.robot.joint_q, saved.joint_q), "the written state is the recorded one"
+    one = StartStates(saved.joint_q[1:], saved.joint_qd[1:], saved.joint_names)
+    one.apply(env)
+    assert torch.equal(env.robot.joint_q[0], saved.joint_q[1]) and torch.equal(env.robot.joint_q[1], saved.joint_q[1])
+    moved = (first - saved.joint_q).abs().max()
+    assert moved > 1e-3, "the robot moved between the capture and the restore (the test checks something)"
+    with pytest.raises(ValueError, match="joints"):
+        StartStates(saved.joint_q[:, :-1], saved.joint_qd, saved.joint_names[:-1]).apply(env)
+
+
+def test_kip_loop_starts_the_kip_up_from_the_kip_down_end_states(kip_env):
+    """evaluate_kip(start=...) starts every world from the recorded states, not from the task's reset.
+    (Last in the module: the evaluation switches the shared env to evaluation mode.)"""
+    from umv_lab.eval.start_states import StartStates
+
+    env = kip_env
+    env.reset()
+    zero = torch.zeros(env.num_envs, env.action_manager.action_dim)
+    env.sim.reset_all_to_default()  # upright on the wheels: not the kip-up start on the head
+    env.robot.refresh()
+    upright = StartStates.capture(env)
+    assert (upright.joint_q[:, 2] < 0.6).all()
+
+    class Zero(torch.nn.Module):
+        def forward(self, obs: torch.Tensor) -> torch.Tensor:
+            return zero
+
+    result = kip_eval.evaluate_kip(env, Zero(), "upright", start=upright)
+    assert result.start_count == env.num_envs
+    assert torch.allclose(result.start_root_z, upright.joint_q[:, 2].float(), atol=1e-4), "started from the record"
+    assert result.end_states is not None and result.end_states.count == env.num_envs

@@ -6,7 +6,8 @@ the jump ablation (``heights=0,0.4,... gaps=0,0.2,... variants=JumpUp,JumpGap,..
 driven along waypoint lists, or laps of an oval with two 75 cm tables (consecutive jumps without a reset);
 ``out`` receives ``<suite>.json`` and, for the ablation, ``jump_ablation.png``.
 Pose policies (kip_up, kip_down): ``suite=kip repeats=<episodes> out=<dir>``: success rate, peak base height and
-peak motor power (``umv_lab/eval/kip.py``). ``umv eval --help`` lists the options.
+peak motor power (``umv_lab/eval/kip.py``); ``suite=kip_loop start_from=<kip down>``: the kip up from the kip
+down's recorded end states. ``umv eval --help`` lists the options.
 """
 
 from __future__ import annotations
@@ -18,7 +19,7 @@ from umv_lab.cli.options import Command, Option, num_envs_option
 from umv_lab.errors import ConfigError
 from umv_lab.eval.report import report
 
-SUITES = ("ablation", "courses", "laps", "kip", "hop", "turn")
+SUITES = ("ablation", "courses", "laps", "kip", "kip_loop", "hop", "turn")
 OPTIONS = Command(
     "eval",
     (
@@ -32,7 +33,9 @@ OPTIONS = Command(
         ),
         Option("out", help="twist: a JSON file; waypoint: a directory for <suite>.json (and the ablation's plot)"),
         Option(
-            "suite", help="waypoint: which evaluation [default ablation]; pose: kip; guided: hop, turn", choices=SUITES
+            "suite",
+            help="waypoint: which evaluation [default ablation]; pose: kip, kip_loop; guided: hop, turn",
+            choices=SUITES,
         ),
         Option(
             "repeats",
@@ -43,6 +46,7 @@ OPTIONS = Command(
         Option("heights", "floats", help="ablation: table heights [m] [default 0-1.6 every 0.2]"),
         Option("gaps", "floats", help="ablation: gaps [m] between two 40 cm tables [default 0-1 every 0.2]"),
         Option("variants", "strs", help="ablation: JumpUp, JumpDown, JumpUpDown, JumpGap [default all]"),
+        Option("start_from", help="kip_loop: the kip-down checkpoint whose end states start the kip up"),
     ),
     overrides=True,
     usage="eval checkpoint=<run dir|model.pt|untrained:<task>> [options] [overrides]",
@@ -155,15 +159,45 @@ def _run_kip(opts: dict[str, Any], overrides: list[str]) -> int:
     from umv_lab.eval import kip
     from umv_lab.rl.policy import load_trained
 
-    if (opts["suite"] or "kip") != "kip":
-        raise ConfigError(f"eval: pose policies have suite=kip only, not '{opts['suite']}'")
+    suite = opts["suite"] or "kip"
+    if suite not in ("kip", "kip_loop"):
+        raise ConfigError(f"eval: pose policies have suite=kip or kip_loop, not '{suite}'")
     if opts["env.num_envs"]:
-        raise ConfigError("eval: suite=kip sizes the batch itself; use repeats=<episodes>")
+        raise ConfigError(f"eval: suite={suite} sizes the batch itself; use repeats=<episodes>")
+    if suite == "kip_loop" and not opts["start_from"]:
+        raise ConfigError(
+            "eval: suite=kip_loop needs start_from=<kip-down run dir | model_<it>.pt | untrained:kip_down>"
+        )
     episodes = opts["repeats"] or 500
     cfg, env, actor = load_trained(opts["checkpoint"], [f"env.num_envs={episodes}", *overrides])
+    if suite == "kip_loop":
+        return _run_kip_loop(opts, overrides, (cfg, env, actor), episodes)
     result = kip.evaluate_kip(env, actor, kip.goal_of(cfg))
     print(f"kip evaluation of {opts['checkpoint']} ({cfg['task']}): verdict {result.verdict_s:.1f} s after the reset")
     report(result, opts["checkpoint"], "kip", opts["out"])
+    return 0
+
+
+def _run_kip_loop(opts: dict[str, Any], overrides: list[str], up: tuple[Any, Any, Any], episodes: int) -> int:
+    """``suite=kip_loop start_from=<kip down>``: the kip down from its reset, then the kip up (``checkpoint``)
+    from the kip down's recorded end states (Deliver 6 of the kip issue)."""
+    from umv_lab.eval import kip
+    from umv_lab.rl.policy import load_trained
+
+    up_cfg, up_env, up_actor = up
+    if kip.goal_of(up_cfg) != "upright":
+        raise ConfigError(f"eval: suite=kip_loop evaluates a kip up; {opts['checkpoint']} is '{up_cfg['task']}'")
+    down_cfg, down_env, down_actor = load_trained(opts["start_from"], [f"env.num_envs={episodes}", *overrides])
+    if kip.goal_of(down_cfg) != "inverted":
+        raise ConfigError(f"eval: start_from must be a kip down; {opts['start_from']} is '{down_cfg['task']}'")
+    try:
+        down, result = kip.evaluate_kip_loop((down_env, down_actor), (up_env, up_actor))
+    except ValueError as e:
+        raise ConfigError(f"eval: {e}") from None
+    print(f"kip down {opts['start_from']} ({down_cfg['task']}) from its reset:")
+    print(down.table())
+    print(f"kip up {opts['checkpoint']} from the {result.start_count} recorded kip-down end states:")
+    report(result, opts["checkpoint"], "kip_loop", opts["out"])
     return 0
 
 

@@ -22,6 +22,7 @@ from typing import Any
 
 import torch
 
+from umv_lab.eval.start_states import StartStates
 from umv_lab.rl.policy import act
 
 WINDOW_S = 0.8  # s: the orchestrator's time for a kip [P]
@@ -83,6 +84,8 @@ class KipResult:
     termination_counts: dict[str, int]
     trigger_s: float
     verdict_s: float
+    end_states: StartStates | None = None  # every world's state at the verdict
+    start_count: int = 0  # recorded start states (0: the task's own reset)
 
     def summary(self) -> dict[str, Any]:
         n = self.success.numel()
@@ -100,6 +103,7 @@ class KipResult:
             "terminations": self.termination_counts,
             "trigger_s": self.trigger_s,
             "verdict_s": self.verdict_s,
+            "recorded_start_states": self.start_count,
         }
 
     def table(self) -> str:
@@ -116,13 +120,23 @@ class KipResult:
 
 
 @torch.no_grad()
-def evaluate_kip(env: Any, actor: Any, goal: str, command: str = "stunt", trigger_s: float = TRIGGER_S) -> KipResult:
-    """Run every world once to the verdict at ``trigger_s + WINDOW_S + SETTLE_S`` under ``actor``."""
+def evaluate_kip(
+    env: Any,
+    actor: Any,
+    goal: str,
+    command: str = "stunt",
+    trigger_s: float = TRIGGER_S,
+    start: StartStates | None = None,
+) -> KipResult:
+    """Run every world once to the verdict at ``trigger_s + WINDOW_S + SETTLE_S`` under ``actor``, from the
+    task's reset or, given ``start``, from those recorded states (world i from state ``i mod M``)."""
     if goal not in GOALS:
         raise ValueError(f"goal must be one of {', '.join(GOALS)}, got '{goal}'")
     env.set_evaluation_mode()
     env.command_manager.term(command).set_trigger_range((trigger_s, trigger_s))
     obs = env.reset()
+    if start is not None:
+        obs = start.apply(env)
     n, dev = env.num_envs, env.device
     robot, act_model, contacts = env.robot, env.sim.actuator, env.sim.contacts
     names = env.termination_manager.names
@@ -160,4 +174,23 @@ def evaluate_kip(env: Any, actor: Any, goal: str, command: str = "stunt", trigge
         termination_counts=counts,
         trigger_s=trigger_s,
         verdict_s=verdict_s,
+        end_states=StartStates.capture(env),
+        start_count=start.count if start is not None else 0,
     )
+
+
+def evaluate_kip_loop(
+    down: tuple[Any, Any], up: tuple[Any, Any], trigger_s: float = TRIGGER_S
+) -> tuple[KipResult, KipResult]:
+    """Loop closure: kip down from its task's reset, then kip up started from the recorded end states of the
+    successful kip downs (``down``, ``up``: ``(env, actor)``; every kip-up world takes one of them in turn).
+    Returns both results: the kip down's, and the kip up's from its end states."""
+    first = evaluate_kip(*down, "inverted", trigger_s=trigger_s)
+    assert first.end_states is not None
+    ok = first.success
+    if not bool(ok.any()):
+        raise ValueError(
+            f"kip down succeeded in none of {ok.numel()} episodes: there is no end state to start a kip up from"
+        )
+    ends = StartStates(first.end_states.joint_q[ok], first.end_states.joint_qd[ok], first.end_states.joint_names)
+    return first, evaluate_kip(*up, "upright", trigger_s=trigger_s, start=ends)
