@@ -1,0 +1,35 @@
+"""Terminations of the motion-imitation column of Table S9 that the kind modules lack: reference position and
+orientation deviation (d) and the mechanical joint power limit (c). Thresholds are not in the paper:
+``docs/imitation_tasks.md``."""
+
+from __future__ import annotations
+
+from typing import Any
+
+import torch
+
+from umv_lab.managers.registry import register
+from umv_lab.mdp.imitation import imitation_state
+from umv_lab.utils.math import quat_angle_between
+
+
+@register("termination")
+def reference_position_deviation(env: Any, limit: float = 0.5) -> torch.Tensor:
+    """The base more than ``limit`` [m] from the reference's base position while the phase is below 1."""
+    state = imitation_state(env)
+    err = torch.linalg.vector_norm(env.robot.root_pos - state.reference().pos, dim=1)
+    return (err > limit) & (state.current_phase() < 1.0)
+
+
+@register("termination")
+def reference_orientation_deviation(env: Any, limit: float = 1.0) -> torch.Tensor:
+    """The base orientation more than ``limit`` [rad] from the reference's while the phase is below 1."""
+    state = imitation_state(env)
+    angle = quat_angle_between(env.robot.root_quat, state.reference().quat)
+    return (angle > limit) & (state.current_phase() < 1.0)
+
+
+@register("termination")
+def mechanical_power_limit(env: Any, limit: float = 5000.0) -> torch.Tensor:
+    """Mechanical joint power ``|sum_j tau_j qd_j|`` of the latest substep above ``limit`` [W]."""
+    return env.sim.actuator.mechanical_power.abs() > limit
