@@ -9,7 +9,7 @@ ITERS    ?= 150
 YAW_AFTER ?= 50
 export GIT_PYTHON_REFRESH := quiet
 
-.PHONY: install train test bench assets lint clean
+.PHONY: install train test bench assets lint clean demo demo-drive
 
 $(PY):
 	python3 -m venv $(VENV)
@@ -34,6 +34,15 @@ assets: install          ## regenerate assets/usd from umv_lab/robot/params.py, 
 
 lint: install
 	$(VENV)/bin/ruff check .
+
+DEMO ?= logs/demo
+demo: install             ## the kip-jump-flip loop (Table 1 row 21) from the shipped ONNX files -> $(DEMO)/*.rrd, *.png
+	@$(UMV) orchestrate kip_jump_flip runs=1 seconds=120 record=$(DEMO)/kip_jump_flip.rrd \
+	  snapshot=$(DEMO)/kip_jump_flip.png || { echo "make demo: cannot run the loop (above: the missing exports, to be trained on a GPU);" \
+	  "make demo-drive runs park from anywhere (row 26) with the shipped drive policy"; exit 1; }
+
+demo-drive: install       ## park from anywhere (Table 1 row 26) with the shipped drive policy -> $(DEMO)/park.rrd, park.png
+	$(UMV) orchestrate park_from_anywhere runs=4 record=$(DEMO)/park.rrd snapshot=$(DEMO)/park.png
 
 clean:
 	rm -rf $(VENV) logs .pytest_cache .ruff_cache

@@ -6,5 +6,6 @@ numpy, onnxruntime and the ``mujoco`` bindings only; nothing here imports torch,
 battery model of ``umv_lab/sim/actuator.py`` in numpy, ``mujoco_model`` loads the generated MJCF
 (``assets/mjcf/``) and adds a course's boxes, ``perturbations`` the deployment switches, ``runtime`` one
 world stepped at the physics rate under the policy, ``sim2sim`` the ``umv sim2sim`` suites, ``recording``
-the replay ``.npz``. ``docs/sim2sim.md`` explains it and holds the measured figures.
+the replay ``.npz``. ``docs/sim2sim.md`` explains it and holds the measured figures. ``batch`` holds many robots at
+once (N worlds of one model, the motor law for ``(N, A)`` arrays) for the orchestrator (``docs/orchestrator.md``).
 """
