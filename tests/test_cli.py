@@ -23,7 +23,7 @@ def _umv(*args: str) -> subprocess.CompletedProcess:
 @pytest.mark.parametrize(
     ("args", "expect"),
     [
-        (["train", "task=drvie"], "unknown task 'drvie' (did you mean 'drive'?); valid: drive"),
+        (["train", "task=drvie"], "unknown task 'drvie' (did you mean 'drive'?); valid: "),
         (["train", "task=drive", "env.num_env=3"], "unknown key 'env.num_env' (did you mean 'num_envs'?)"),
         (["train", "task=drive", "sim.device=gpu"], "unknown device 'gpu'; valid: cpu, cuda"),
         (["train", "resume=/nonexistent/run"], "is not a run directory"),

@@ -19,6 +19,9 @@ commands:
   bench   physics|env|ppo|contacts|train [sim.device=cpu ...]   throughput, physics counts, time to a skill
   robot   check|study|bandwidth [sim.device=cpu ...]           what the robot model can do (statics, jumps)
   assets  [out_dir]                  regenerate the robot USD files and their MJCF (assets/mjcf)
+  orchestrate <repertoire> [runs=10] [record=<file.rrd>] | list | check=.. | demand=..   chained policies (rows 16-26)
+  imi     task=<imitation task> rounds=<K>   iterative motion imitation: train, roll out, next reference
+  motion  flip|lateral_jump|record|convert|info   reference motions: generate, record, convert an episode, describe
 
 one grammar for every command: name=value sets one of the command's options; train, eval, play, export and
 bench also take configuration overrides: a.b=value sets a key, +a.b=value adds one, ~a.b removes one.
@@ -38,6 +41,9 @@ OPTION_SPECS = {
     "replay": ("umv_lab.replay.cli", "OPTIONS"),
     "sim2sim": ("umv_lab.deploy.cli", "OPTIONS"),
     "bench": ("umv_lab.bench.cli", "OPTIONS"),
+    "orchestrate": ("umv_lab.orchestrator.cli", "OPTIONS"),
+    "imi": ("umv_lab.motion.cli", "IMI_OPTIONS"),
+    "motion": ("umv_lab.motion.cli", "MOTION_OPTIONS"),
 }
 
 
@@ -117,6 +123,9 @@ COMMANDS: dict[str, Callable[[list[str]], int]] = {
     "bench": _cmd_bench,
     "robot": _lazy("umv_lab.capability.cli", "run_robot"),
     "assets": _cmd_assets,
+    "orchestrate": _lazy("umv_lab.orchestrator.cli", "run_orchestrate"),
+    "imi": _lazy("umv_lab.motion.cli", "run_imi"),
+    "motion": _lazy("umv_lab.motion.cli", "run_motion"),
 }
 
 

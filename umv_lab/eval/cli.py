@@ -8,6 +8,9 @@ driven along waypoint lists, or laps of an oval with two 75 cm tables (consecuti
 Pose policies (kip_up, kip_down): ``suite=kip repeats=<episodes> out=<dir>``: success rate, peak base height and
 peak motor power (``umv_lab/eval/kip.py``); ``suite=kip_loop start_from=<kip down>``: the kip up from the kip
 down's recorded end states. ``umv eval --help`` lists the options.
+Imitation policies (flip, flip_table, lateral_jump; also pi_lj0): ``suite=flip|flip_table|lateral_jump``
+(``umv_lab/eval/flip.py``, ``umv_lab/eval/lateral_jump.py``).
+Wheelie policies (steerable_wheelie, autonomous_wheelie): ``suite=wheelie`` (``umv_lab/eval/wheelie.py``).
 """
 
 from __future__ import annotations
@@ -19,7 +22,14 @@ from umv_lab.cli.options import Command, Option, num_envs_option
 from umv_lab.errors import ConfigError
 from umv_lab.eval.report import report
 
-SUITES = ("ablation", "courses", "laps", "kip", "kip_loop", "hop", "turn")
+SUITES = (
+    *("ablation", "courses", "laps"),  # waypoint (jump, multi_jump)
+    *("kip", "kip_loop"),  # pose (kip_up, kip_down)
+    *("hop", "turn"),  # guided (hop, three_point_turn)
+    *("flip", "flip_table", "lateral_jump"),  # imitation (and pi_lj0)
+    "wheelie",  # steerable_wheelie, autonomous_wheelie
+)
+IMITATION_SUITES = ("flip", "flip_table", "lateral_jump")  # docs/imitation_tasks.md
 OPTIONS = Command(
     "eval",
     (
@@ -66,7 +76,13 @@ def run_eval(args: list[str]) -> int:
     opts, overrides = OPTIONS.parse(args)
     if not opts["checkpoint"]:
         raise ConfigError("eval: missing checkpoint=<run dir | model_<it>.pt | untrained:<task>>")
+    if opts["suite"] in IMITATION_SUITES:  # also pi_lj0 (waypoint) and several checkpoints (flip_table)
+        return _run_imitation(opts, overrides)
+    if opts["suite"] == "wheelie":  # steerable_wheelie (twist), autonomous_wheelie (waypoint): docs/wheelie_tasks.md
+        return _run_wheelie(opts, overrides)
     formulation = _formulation_of(opts["checkpoint"])
+    if formulation == "imitation":
+        return _run_imitation(opts, overrides)
     if formulation == "waypoint":
         return _run_waypoint(opts, overrides)
     if formulation == "guided":
@@ -206,3 +222,28 @@ def _run_guided(opts: dict[str, Any], overrides: list[str]) -> int:
     from umv_lab.eval.guided import run_guided_suite
 
     return run_guided_suite(opts, overrides)
+
+
+def _run_imitation(opts: dict[str, Any], overrides: list[str]) -> int:
+    """``suite=flip|flip_table|lateral_jump`` (default: the task's), docs/imitation_tasks.md."""
+    from umv_lab.eval.flip import run_flip_suite
+    from umv_lab.eval.lateral_jump import run_lateral_jump_suite
+    from umv_lab.rl.policy import checkpoint_config
+
+    if not opts["suite"]:
+        task = str(checkpoint_config(opts["checkpoint"].split(",")[0])[0].get("task", ""))
+        opts["suite"] = task if task in IMITATION_SUITES else "flip"
+    if opts["suite"] not in IMITATION_SUITES:
+        raise ConfigError(
+            f"eval: imitation policies have the suites {', '.join(IMITATION_SUITES)}; got '{opts['suite']}'"
+        )
+    if opts["suite"] == "lateral_jump":
+        return run_lateral_jump_suite(opts, overrides)
+    return run_flip_suite(opts, overrides)
+
+
+def _run_wheelie(opts: dict[str, Any], overrides: list[str]) -> int:
+    """``suite=wheelie``: the tracking grid on one wheel (twist) or the aligned reach (waypoint)."""
+    from umv_lab.eval.wheelie import run_wheelie_suite
+
+    return run_wheelie_suite(opts, overrides)

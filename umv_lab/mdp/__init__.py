@@ -8,6 +8,11 @@ from umv_lab.mdp import (  # noqa: F401  (importing registers the terms)
     guideline_command,
     guideline_rewards,
     guideline_terminations,
+    imitation,
+    imitation_events,
+    imitation_rewards,
+    imitation_scene,
+    imitation_terminations,
     observations,
     pose,
     rewards,
@@ -15,4 +20,6 @@ from umv_lab.mdp import (  # noqa: F401  (importing registers the terms)
     terrain,
     terrain_curriculum,
     waypoint,
+    wheelie,
+    wheelie_table,
 )
