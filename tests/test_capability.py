@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 import pytest
 import torch
@@ -215,3 +217,44 @@ def test_a_wheel_pop_pitches_the_bike_up_starts_the_push_and_leaves_less_pitch_m
     momentum = ro.pitch_momentum[lift, torch.arange(2)]
     assert float(momentum[0]) > 10.0, f"a push from level turns the robot nose-down ({momentum.tolist()})"
     assert float(momentum[1]) < 0.6 * float(momentum[0]), f"the pop leaves less ({momentum.tolist()})"
+
+
+def test_flip_pitch_rotation_unwraps_across_pi_nose_down_positive():
+    """A base turned nose-down in 0.3 rad steps past a full turn counts 2 pi + 0.3 (the +-pi wrap of the pitch
+    does not reset it), whatever the heading; the same turn backwards counts minus that."""
+    from umv_lab.capability.flip import pitch_of, total_rotation
+    from umv_lab.utils.math import quat_from_euler_xyz, quat_rotate
+
+    angles = torch.arange(0, 22) * 0.3  # 0 .. 6.3 rad
+    for yaw in (0.0, 1.2):
+        quats = quat_from_euler_xyz(torch.zeros(22), angles, torch.full((22,), yaw)).unsqueeze(1)  # (T, 1, 4)
+        assert float(total_rotation(quats)[0]) == pytest.approx(float(angles[-1]), abs=1e-4)
+        assert float(total_rotation(quats.flip(0))[0]) == pytest.approx(-float(angles[-1]), abs=1e-4)
+        wrapped = pitch_of(quats[:, 0])
+        assert float(wrapped.abs().max()) <= math.pi + 1e-6 and float(wrapped.min()) < -2.5, "pitch itself wraps"
+    nose = quat_rotate(quat_from_euler_xyz(*torch.tensor([[0.0], [0.3], [0.0]])), torch.tensor([[1.0, 0.0, 0.0]]))
+    assert float(nose[0, 2]) < 0.0, "positive pitch points the nose down (motion/flip.py's sign)"
+
+
+@pytest.fixture(scope="module")
+def flip_rig():
+    from umv_lab.capability.flip import FlipRig
+
+    return FlipRig(4)
+
+
+def test_flip_probe_runs_and_rolling_crouched_is_no_flip(flip_rig):
+    """A tiny search gives finite figures; a profile that only keeps rolling crouched never flies, turns or lands."""
+    from umv_lab.capability.flip import KNOTS, encode, probe
+
+    result = probe(population=4, iterations=1, speed=2.0, rig=flip_rig)
+    figures = (result.score, result.rotation_at_landing, result.peak_pitch_rate, result.apex_com_rise)
+    assert all(math.isfinite(v) for v in (*figures, result.flight_time, result.peak_electrical_kw))
+    assert result.evaluations == 4 and result.flight_time >= 0.0
+    assert not result.landed_upright or abs(result.rotation_at_check - 2.0 * math.pi) < 0.5
+    idle = {f"wheel{k}": 2.0 / UMV.wheel_radius for k in range(KNOTS)} | {f"neck{k}": 0.0 for k in range(KNOTS)}
+    idle |= {f"head{k}": 0.0 for k in range(KNOTS)}
+    score, f = flip_rig.rollout(encode(idle, 2.0).expand(4, -1).contiguous(), 2.0)
+    assert f["flight"].abs().max() < 1e-6 and f["rotation"].abs().max() < 0.1
+    assert not f["flip_landed"].any() and not f["broken"].any()
+    assert score.max() < 0.1
