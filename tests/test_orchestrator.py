@@ -19,11 +19,12 @@ from umv_lab.config.paths import REPO_ROOT
 from umv_lab.deploy.batch import BatchedMotorModel, BatchState
 from umv_lab.deploy.contract import V1_DEFAULTS, Contract, load_contract
 from umv_lab.deploy.motor import MotorModel
+from umv_lab.deploy.quat import quat_from_euler_xyz as quat_from_euler
 from umv_lab.errors import ConfigError
 from umv_lab.orchestrator.fsm import FAILED, Fsm, build_nodes
 from umv_lab.orchestrator.graph import available, load_repertoire, parse_repertoire
 from umv_lab.orchestrator.policies import load_policy
-from umv_lab.orchestrator.state import SENSED, Frame, quat_from_euler
+from umv_lab.orchestrator.state import SENSED, Frame
 
 DRIVE = REPO_ROOT / "export" / "drive.onnx"
 JOINTS = ("q_n", "q_h", "q_s", "q_f", "q_w")  # the locked robot's MJCF

@@ -12,6 +12,7 @@ from typing import Any
 
 import numpy as np
 
+from umv_lab.deploy.quat import quat_from_euler_xyz
 from umv_lab.motion.reference import ReferenceMotion
 from umv_lab.robot import params as robot_params
 
@@ -50,22 +51,6 @@ def rotation_centre() -> np.ndarray:
     generated flight keeps on a ballistic path (the body turns about it)."""
     rear_axle = np.array(robot_params.UMV.link("bike").origin)
     return np.asarray(robot_params.UMV.com, float) - rear_axle
-
-
-def euler_to_quat(roll: np.ndarray, pitch: np.ndarray, yaw: np.ndarray) -> np.ndarray:
-    """Quaternions ``(T, 4)`` xyzw of the intrinsic rotation yaw, pitch, roll (``umv_lab.utils.math``'s order)."""
-    cr, sr = np.cos(roll / 2), np.sin(roll / 2)
-    cp, sp = np.cos(pitch / 2), np.sin(pitch / 2)
-    cy, sy = np.cos(yaw / 2), np.sin(yaw / 2)
-    return np.stack(
-        (
-            sr * cp * cy - cr * sp * sy,
-            cr * sp * cy + sr * cp * sy,
-            cr * cp * sy - sr * sp * cy,
-            cr * cp * cy + sr * sp * sy,
-        ),
-        -1,
-    )
 
 
 def rotation_matrices(quat: np.ndarray) -> np.ndarray:
@@ -116,7 +101,7 @@ def sample_motion(
     fine = np.arange((frames - 1) * FINE + 1) * (dt / FINE)
     pos = np.asarray(base_pos(fine), float)
     euler = np.asarray(base_euler(fine), float)
-    quat = euler_to_quat(euler[:, 0], euler[:, 1], euler[:, 2])
+    quat = quat_from_euler_xyz(euler[:, 0], euler[:, 1], euler[:, 2])
     for i in range(1, len(quat)):  # sign-continuous for the derivative
         if np.dot(quat[i - 1], quat[i]) < 0:
             quat[i] = -quat[i]

@@ -17,8 +17,9 @@ import numpy as np
 from umv_lab.deploy.batch import BatchState, MujocoBatch
 from umv_lab.deploy.mujoco_model import ModelOptions, build_model, mjcf_path
 from umv_lab.deploy.observations import terrain_height
+from umv_lab.deploy.quat import quat_from_euler_xyz, quat_rotate
 from umv_lab.errors import ConfigError
-from umv_lab.orchestrator.state import SENSED, Frame, quat_from_euler, quat_rotate
+from umv_lab.orchestrator.state import SENSED, Frame
 from umv_lab.robot import params as robot_params
 
 BACKENDS = ("mujoco", "newton")
@@ -72,7 +73,7 @@ class Backend:
         axles = np.concatenate((xy, xy + robot_params.UMV.wheelbase * heading))
         ground = terrain_height(axles, self.boxes).reshape(2, n).max(0)
         z = ground + self.spawn_height + (zero if z_offset is None else z_offset)
-        quat = quat_from_euler(zero if roll is None else roll, zero if pitch is None else pitch, yaw)
+        quat = quat_from_euler_xyz(zero if roll is None else roll, zero if pitch is None else pitch, yaw)
         vel_b = np.zeros((n, 3))
         vel_b[:, 0] = zero if lin_vel_x is None else lin_vel_x
         q = np.zeros((n, len(self.joint_names))) if joint_pos is None else joint_pos

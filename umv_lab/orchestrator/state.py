@@ -15,39 +15,10 @@ import numpy as np
 
 from umv_lab.deploy.batch import BatchState
 from umv_lab.deploy.observations import terrain_height
+from umv_lab.deploy.quat import quat_rotate_inverse
 
 WHEELS = ("rear_wheel", "front_wheel")
 SENSED = ("bike", "head", "rear_wheel", "front_wheel")
-
-
-def quat_rotate_inverse(q_xyzw: np.ndarray, v: np.ndarray) -> np.ndarray:
-    """Rotate vectors ``v (N, 3)`` by the inverse of unit quaternions ``q (N, 4)`` (x, y, z, w)."""
-    xyz, w = q_xyzw[:, :3], q_xyzw[:, 3:4]
-    t = 2.0 * np.cross(xyz, v)
-    return v - w * t + np.cross(xyz, t)
-
-
-def quat_rotate(q_xyzw: np.ndarray, v: np.ndarray) -> np.ndarray:
-    """Rotate vectors ``v (N, 3)`` by unit quaternions ``q (N, 4)`` (x, y, z, w)."""
-    xyz, w = q_xyzw[:, :3], q_xyzw[:, 3:4]
-    t = 2.0 * np.cross(xyz, v)
-    return v + w * t + np.cross(xyz, t)
-
-
-def quat_from_euler(roll: np.ndarray, pitch: np.ndarray, yaw: np.ndarray) -> np.ndarray:
-    """Quaternions ``(N, 4)`` xyzw of yaw (z), then pitch (y), then roll (x) (``umv_lab.utils.math``)."""
-    cr, sr = np.cos(roll / 2), np.sin(roll / 2)
-    cp, sp = np.cos(pitch / 2), np.sin(pitch / 2)
-    cy, sy = np.cos(yaw / 2), np.sin(yaw / 2)
-    return np.stack(
-        (
-            sr * cp * cy - cr * sp * sy,
-            cr * sp * cy + sr * cp * sy,
-            cr * cp * sy - sr * sp * cy,
-            cr * cp * cy + sr * sp * sy,
-        ),
-        axis=1,
-    )
 
 
 def wrap_angle(a: np.ndarray) -> np.ndarray:
