@@ -20,30 +20,16 @@ from typing import Any
 import mujoco
 import numpy as np
 
-from umv_lab.deploy.motor import BISECTION_STEPS
+from umv_lab.deploy.motor import BISECTION_STEPS, MotorConstants
 from umv_lab.deploy.mujoco_model import MujocoWorld
 
 
-class BatchedMotorModel:
+class BatchedMotorModel(MotorConstants):
     """The actuator law of ``motor.py`` for N robots: ``torques`` of ``(N, A)`` states with ``(N, A)`` gains."""
 
     def __init__(self, motor: dict[str, Any], num_envs: int) -> None:
-        self.joints = tuple(motor["joints"])
+        super().__init__(motor)
         groups = motor["groups"]
-        self.group_names = tuple(g["name"] for g in groups)
-        self.linkage = np.asarray(motor["linkage"], dtype=np.float64)
-        if self.linkage.shape != (len(groups), len(self.joints)):
-            raise ValueError(f"motor.linkage is {self.linkage.shape}, expected ({len(groups)}, {len(self.joints)})")
-        self.torque_map = np.linalg.inv(self.linkage.T)
-        self.count = np.array([g["count"] for g in groups], dtype=np.float64)
-        self.gear = np.array([g["gear_ratio"] for g in groups], dtype=np.float64)
-        self.kt = np.array([g["torque_constant"] for g in groups], dtype=np.float64)
-        self.res = np.array([g["resistance"] for g in groups], dtype=np.float64)
-        self.i_max = np.array([g["current_limit"] for g in groups], dtype=np.float64)
-        bat = motor["battery"]
-        self.v_oc = float(bat["open_circuit_voltage"])
-        self.r_source = float(bat["source_resistance"])
-        self.base_load = float(bat["base_load"])
         n, a, g = num_envs, len(self.joints), len(groups)
         self.kp = np.zeros((n, a))
         self.kd = np.zeros((n, a))

@@ -19,10 +19,11 @@ import numpy as np
 BISECTION_STEPS = 14  # as umv_lab/sim/actuator.py
 
 
-class MotorModel:
-    """The actuator law for the joints ``joints`` (the metadata's ``motor`` block) with given PD gains."""
+class MotorConstants:
+    """The metadata's ``motor`` block read into arrays: joints, drive groups (linkage, counts, gears, motor
+    constants, current limits) and the battery; shared by the one-robot and the batched motor models."""
 
-    def __init__(self, motor: dict[str, Any], kp: np.ndarray, kd: np.ndarray) -> None:
+    def __init__(self, motor: dict[str, Any]) -> None:
         self.joints = tuple(motor["joints"])
         groups = motor["groups"]
         self.group_names = tuple(g["name"] for g in groups)
@@ -39,6 +40,14 @@ class MotorModel:
         self.v_oc = float(bat["open_circuit_voltage"])
         self.r_source = float(bat["source_resistance"])
         self.base_load = float(bat["base_load"])
+
+
+class MotorModel(MotorConstants):
+    """The actuator law for the joints ``joints`` (the metadata's ``motor`` block) with given PD gains."""
+
+    def __init__(self, motor: dict[str, Any], kp: np.ndarray, kd: np.ndarray) -> None:
+        super().__init__(motor)
+        groups = motor["groups"]
         self.kp = np.asarray(kp, dtype=np.float64)
         self.kd = np.asarray(kd, dtype=np.float64)
         self.bus_voltage = self.v_oc
