@@ -53,7 +53,7 @@ def test_a_task_outside_the_package_trains_resumes_and_exports(tmp_path, monkeyp
     out = tmp_path / "export" / "my_task.onnx"
     out.parent.mkdir()
     assert _umv("export", str(run_dir), f"out={out}", "samples=1000") == 0, "export checks parity"
-    from umv_lab.export.onnx_export import read_metadata
+    from umv_lab.export.onnx_policy import read_metadata
 
     assert read_metadata(out)["task"] == "my_task" and sorted(p.name for p in out.parent.iterdir()) == ["my_task.onnx"]
 

@@ -15,7 +15,8 @@ import torch
 from umv_lab.cli.main import main
 from umv_lab.config.loader import compose_task
 from umv_lab.export.cli import export_policy, verify_export
-from umv_lab.export.onnx_export import INPUT_NAME, OUTPUT_NAMES, OnnxPolicy, read_metadata, torch_actions
+from umv_lab.export.onnx_export import torch_actions
+from umv_lab.export.onnx_policy import INPUT_NAME, OUTPUT_NAMES, OnnxPolicy, read_metadata
 from umv_lab.rl.policy import act, load_trained
 from umv_lab.rl.train import train
 from umv_lab.robot.params import ACTION_SCALES, ACTUATED_JOINTS, PD_GAINS

@@ -14,6 +14,7 @@ from pathlib import Path
 from typing import Any
 
 from umv_lab.errors import ConfigError
+from umv_lab.export.onnx_policy import read_metadata
 
 SUPPORTED_FORMATS = (1, 2)
 REQUIRED_KEYS = (
@@ -115,26 +116,6 @@ class Contract:
                 return c
         known = ", ".join(c["name"] for c in self.meta["commands"]) or "none"
         raise ContractError(f"{self.path}: command '{name}' is not in the metadata's commands ({known})")
-
-
-def read_metadata(path: str | Path) -> dict[str, Any]:
-    """The JSON-decoded metadata of an ONNX file, read with onnxruntime (no onnx, no torch)."""
-    import onnxruntime as ort
-
-    path = Path(path)
-    if not path.is_file():
-        raise ConfigError(f"policy '{path}' does not exist (give an .onnx file written by umv export)")
-    opts = ort.SessionOptions()
-    opts.log_severity_level = 3
-    try:
-        session = ort.InferenceSession(str(path), opts, providers=["CPUExecutionProvider"])
-    except Exception as e:  # onnxruntime's own error types
-        raise ConfigError(f"policy '{path}' is not an ONNX model that onnxruntime can load: {str(e)[:200]}") from None
-    raw = session.get_modelmeta().custom_metadata_map
-    try:
-        return {k: json.loads(v) for k, v in raw.items()}
-    except json.JSONDecodeError as e:
-        raise ContractError(f"{path}: metadata value is not JSON ({e})") from None
 
 
 def complete(path: str | Path, meta: dict[str, Any]) -> Contract:

@@ -28,29 +28,9 @@ from umv_lab.deploy.observations import (
 )
 from umv_lab.deploy.perturbations import PERTURBATIONS, Perturbation, with_physics_rate
 from umv_lab.deploy.quat import quat_from_euler_xyz, quat_rotate, quat_rotate_inverse
+from umv_lab.export.onnx_policy import OnnxPolicy
 
 TERMINATION_FUNCS = ("time_out", "joint_pos_limit", "joint_vel_limit", "body_contact", "base_ang_vel_limit")
-
-
-class OnnxPolicy:
-    """The exported policy in onnxruntime (CPU, one thread): raw observation -> raw action."""
-
-    def __init__(self, path: str | Path) -> None:
-        import onnxruntime as ort
-
-        opts = ort.SessionOptions()
-        opts.log_severity_level = 3
-        opts.intra_op_num_threads = 1
-        opts.inter_op_num_threads = 1
-        self.session = ort.InferenceSession(str(path), opts, providers=["CPUExecutionProvider"])
-        shape = self.session.get_inputs()[0].shape
-        self.input_name = self.session.get_inputs()[0].name
-        self.input_dim = shape[1] if isinstance(shape[1], int) else None
-
-    def __call__(self, obs: np.ndarray) -> np.ndarray:
-        """The raw action ``(A,)`` for one raw observation ``(obs_dim,)``."""
-        (actions,) = self.session.run(["actions"], {self.input_name: obs.reshape(1, -1).astype(np.float32)})
-        return actions[0].astype(np.float64)
 
 
 @dataclass
@@ -75,7 +55,7 @@ class Runtime:
     ) -> None:
         self.contract = policy if isinstance(policy, Contract) else load_contract(policy)
         c = self.contract
-        self.policy = OnnxPolicy(c.path)
+        self.policy = OnnxPolicy(c.path, single_thread=True)
         self.perturbation = perturbation or PERTURBATIONS["nominal"]
         self.boxes = np.zeros((0, 7)) if boxes is None else np.asarray(boxes, dtype=np.float64).reshape(-1, 7)
         self.mjcf = Path(mjcf) if mjcf else mjcf_path(*c.robot)
@@ -259,7 +239,7 @@ class Runtime:
         """One policy step: observe, act, ``substeps`` physics steps under the motor model, terminations."""
         import mujoco
 
-        action = self.policy(self.observe())
+        action = self.policy.actions(self.observe()[None])[0]
         self.last_action = action
         setpoints = action * self.scales + self.offsets
         self._pending.append(setpoints)

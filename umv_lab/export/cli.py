@@ -85,7 +85,7 @@ def run_export(args: list[str]) -> int:
         cfg, env, actor = load_trained(opts["checkpoint"], ["env.num_envs=1", "sim.device=cpu", *overrides])
     path = export_policy(cfg, env, actor, str(opts["checkpoint"]), out)
     print(f"wrote {path} ({path.stat().st_size / 1024:.0f} KiB)")
-    from umv_lab.export.onnx_export import read_metadata
+    from umv_lab.export.onnx_policy import read_metadata
 
     meta = read_metadata(path)
     print(

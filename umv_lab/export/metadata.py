@@ -11,7 +11,7 @@ import torch
 
 import umv_lab
 from umv_lab.config.paths import REPO_ROOT
-from umv_lab.export.onnx_export import INPUT_NAME, OUTPUT_NAMES
+from umv_lab.export.onnx_policy import INPUT_NAME, OUTPUT_NAMES
 from umv_lab.sim.simulation import SOLVER_OPTIONS
 
 # 2: adds ``motor`` (drive groups, linkage, battery: the motor model of umv_lab/sim/actuator.py),

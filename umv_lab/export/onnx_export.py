@@ -19,10 +19,8 @@ import numpy as np
 import torch
 from torch import nn
 
-from umv_lab.errors import ConfigError, first_line
+from umv_lab.export.onnx_policy import INPUT_NAME, OUTPUT_NAMES, OnnxPolicy
 
-INPUT_NAME = "obs"
-OUTPUT_NAMES = ("actions", "joint_setpoints")
 OPSET = 18
 
 
@@ -95,46 +93,6 @@ def export_onnx(
     onnx.checker.check_model(model, full_check=True)
     onnx.save_model(model, str(path), save_as_external_data=False)
     return path
-
-
-def read_metadata(path: str | Path) -> dict[str, Any]:
-    """The JSON-decoded ``metadata_props`` of an ONNX file."""
-    import onnx
-
-    model = onnx.load(str(path), load_external_data=False)
-    return {p.key: json.loads(p.value) for p in model.metadata_props}
-
-
-class OnnxPolicy:
-    """An exported policy run with onnxruntime on the CPU; ``metadata`` holds its decoded contract."""
-
-    def __init__(self, path: str | Path) -> None:
-        import onnxruntime as ort
-
-        self.path = Path(path)
-        if not self.path.is_file():
-            raise ConfigError(f"policy '{self.path}' does not exist (give an .onnx file written by umv export)")
-        opts = ort.SessionOptions()
-        opts.log_severity_level = 3
-        try:
-            self.session = ort.InferenceSession(str(self.path), opts, providers=["CPUExecutionProvider"])
-            self.metadata = read_metadata(self.path)
-        except Exception as e:  # onnxruntime's and protobuf's own error types
-            raise ConfigError(
-                f"policy '{self.path}' is not an ONNX model that onnxruntime can load: {first_line(e)[:200]}"
-            ) from None
-
-    def run(self, obs: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """``(actions, joint_setpoints)`` for raw observations ``(batch, obs_dim)``."""
-        actions, setpoints = self.session.run(list(OUTPUT_NAMES), {INPUT_NAME: np.asarray(obs, dtype=np.float32)})
-        return actions, setpoints
-
-    def __call__(self, obs: dict[str, torch.Tensor]) -> torch.Tensor:
-        """Action tensor for an environment's observation groups (concatenated in the metadata's group order)."""
-        groups = self.metadata.get("obs_groups", ["actor"])
-        x = torch.cat([obs[g] for g in groups], dim=1)
-        actions, _ = self.run(x.detach().cpu().numpy())
-        return torch.from_numpy(actions).to(x.device)
 
 
 @torch.no_grad()

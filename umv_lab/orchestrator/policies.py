@@ -14,6 +14,7 @@ from typing import Any
 import numpy as np
 
 from umv_lab.deploy.contract import Contract, ContractError, load_contract
+from umv_lab.export.onnx_policy import OnnxPolicy
 from umv_lab.orchestrator.observations import BatchObservation, ObsInputs
 from umv_lab.orchestrator.state import Frame
 
@@ -29,33 +30,13 @@ TERMINATIONS = (
 )
 
 
-class BatchPolicy:
-    """The exported policy in onnxruntime (CPU, one thread): raw observations ``(n, obs_dim)`` -> actions."""
-
-    def __init__(self, path: str | Path) -> None:
-        import onnxruntime as ort
-
-        opts = ort.SessionOptions()
-        opts.log_severity_level = 3
-        opts.intra_op_num_threads = 1
-        opts.inter_op_num_threads = 1
-        self.session = ort.InferenceSession(str(path), opts, providers=["CPUExecutionProvider"])
-        inp = self.session.get_inputs()[0]
-        self.input_name = inp.name
-        self.input_dim = inp.shape[1] if isinstance(inp.shape[1], int) else None
-
-    def __call__(self, obs: np.ndarray) -> np.ndarray:
-        (actions,) = self.session.run(["actions"], {self.input_name: obs.astype(np.float32)})
-        return actions.astype(np.float64)
-
-
 @dataclass
 class NodePolicy:
     """One loaded policy (``key``: its name in the repertoire's ``policies``)."""
 
     key: str
     contract: Contract
-    policy: BatchPolicy
+    policy: OnnxPolicy
     observation: BatchObservation
     joints: list[str]  # action order
     motor_columns: np.ndarray  # (A,) column of each action joint in the motor joints
@@ -73,7 +54,7 @@ class NodePolicy:
 
     def act(self, x: ObsInputs, rows: np.ndarray) -> np.ndarray:
         """Raw actions ``(rows.sum(), A)`` for the robots in ``rows``."""
-        return self.policy(self.observation(x)[rows])
+        return self.policy.actions(self.observation(x)[rows])
 
     def reseed(self, q_des: np.ndarray, qd_des: np.ndarray) -> np.ndarray:
         """The raw actions ``(N, A)`` that give the setpoints now applied (motor order ``(N, M)``) under this policy's
@@ -115,7 +96,7 @@ class NodePolicy:
 def load_policy(key: str, path: str | Path, joints: tuple[str, ...], motor_joints: tuple[str, ...]) -> NodePolicy:
     """Load ``path`` for a robot model with ``joints``, driven through the motor model's ``motor_joints``."""
     c = load_contract(path)
-    policy = BatchPolicy(c.path)
+    policy = OnnxPolicy(c.path, single_thread=True)
     obs = BatchObservation(c, joints, policy.input_dim)
     action_joints = list(c["joint_names"])
     if tuple(c["motor"]["joints"]) != tuple(motor_joints):

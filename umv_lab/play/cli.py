@@ -83,7 +83,7 @@ def check_layout(metadata: dict[str, Any], env: Any) -> None:
 def _onnx_setup(opts: dict[str, Any], overrides: list[str]) -> tuple[dict, Any, Any]:
     from umv_lab.config.loader import compose_task
     from umv_lab.envs.factory import build_env
-    from umv_lab.export.onnx_export import OnnxPolicy
+    from umv_lab.export.onnx_policy import OnnxPolicy
 
     path = Path(opts["policy"])
     if not path.is_file():
