@@ -249,7 +249,10 @@ def test_jump_ablation_runs_on_an_untrained_policy(trained, tmp_path):
     assert len(points) == N
     result = jump_ablation.evaluate_jump_ablation(env, actor, points, seconds=1.0, hold_s=0.2)
     assert result.success.shape == (N,) and ((result.success >= 0) & (result.success <= 1)).all()
-    assert "JumpGap" in result.table() and set(result.summary()) == set(jump_ablation.VARIANTS)
+    assert "JumpGap" in result.table() and set(result.summary()) == {*jump_ablation.VARIANTS, "outcomes"}
+    # every episode has one outcome, and the successes among them are the success rate
+    assert [sum(c.values()) for c in result.outcomes] == [result.repeats] * N
+    assert [c["success"] / result.repeats for c in result.outcomes] == pytest.approx(result.success.tolist())
     assert result.plot(tmp_path / "ablation.png").stat().st_size > 1000
 
 

@@ -56,6 +56,12 @@ OPTIONS = Command(
         Option("heights", "floats", help="ablation: table heights [m] [default 0-1.6 every 0.2]"),
         Option("gaps", "floats", help="ablation: gaps [m] between two 40 cm tables [default 0-1 every 0.2]"),
         Option("variants", "strs", help="ablation: JumpUp, JumpDown, JumpUpDown, JumpGap [default all]"),
+        Option(
+            "terminations",
+            help="ablation: all (every term on, the deployed policy) or task (as the task file sets them: what a"
+            " checkpoint before Table S10's switches trained with) [default all]",
+            choices=("all", "task"),
+        ),
         Option("start_from", help="kip_loop: the kip-down checkpoint whose end states start the kip up"),
     ),
     overrides=True,
@@ -156,7 +162,9 @@ def _run_waypoint(opts: dict[str, Any], overrides: list[str]) -> int:
         cells, repeats = 1, opts["repeats"] or 8
     _, env, actor = load_trained(opts["checkpoint"], [f"env.num_envs={cells * repeats}", *overrides])
     if suite == "ablation":
-        result = jump_ablation.evaluate_jump_ablation(env, actor, points, seconds=opts["seconds"] or 8.0)
+        result = jump_ablation.evaluate_jump_ablation(
+            env, actor, points, seconds=opts["seconds"] or 8.0, terminations=opts["terminations"] or "all"
+        )
         print(f"jump ablation success rates of {opts['checkpoint']}")
     elif suite == "courses":
         result = waypoints.evaluate_courses(env, actor, seconds=opts["seconds"] or 25.0)

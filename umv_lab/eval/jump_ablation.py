@@ -5,12 +5,14 @@ Every (variant, value) point and its repeats run as parallel envs of one batch. 
 at the origin heading +x (approach yaw and lateral offset randomised), the first table edge lies ``d0`` ahead;
 the goal is 2.5 m past the obstacle. Success (docs/jump_tasks.md): the robot reaches each target surface in
 order with both wheels down on it, has no terminating contact (any termination of the task), and keeps driving
-upright for ``hold_s`` after the last touch-down.
+upright for ``hold_s`` after the last touch-down. Every episode also gets an outcome (:data:`OUTCOMES`): what
+stopped it, so that a failing policy can be read (it falls, it stops in front of the table, it drives around it).
 """
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from collections import Counter
+from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
@@ -25,6 +27,8 @@ VARIANTS = (*HEIGHT_VARIANTS, "JumpGap")
 DEFAULT_HEIGHTS = tuple(round(0.2 * i, 2) for i in range(9))  # 0-160 cm
 DEFAULT_GAPS = tuple(round(0.2 * i, 2) for i in range(6))  # 0-100 cm
 GAP_TABLE_HEIGHT = 0.4  # m
+TERMINATIONS = ("all", "task")  # every termination on (the deployed policy), or as the task file sets them
+OUTCOMES = ("success", "terminated: <terms>", "on the target, not held", "beside the table", "short of the target")
 TABLE_HALF_WIDTH = 2.0  # m, across the approach
 FAR = 50.0  # m: "to infinity" for ground regions
 # The paper's Fig. S2 (A, B) as its text (Section S4) states it (the figure itself is not in the source):
@@ -45,6 +49,7 @@ class AblationResult:
     points: tuple[tuple[str, float], ...]
     success: torch.Tensor
     repeats: int
+    outcomes: list[Counter] = field(default_factory=list)  # per point: episodes per outcome (:data:`OUTCOMES`)
 
     def rate(self, variant: str) -> list[tuple[float, float]]:
         """``(value, success rate)`` of one variant."""
@@ -65,10 +70,19 @@ class AblationResult:
                     lines.append(f"| {name} | " + " | ".join(cells) + " |")
             lines.append("")
         lines.append(f"({self.repeats} randomised episodes per point)")
+        if self.outcomes:
+            lines.append("")
+            lines.append("| point | outcomes (episodes) |")
+            lines.append("|---|---|")
+            for (name, v), c in zip(self.points, self.outcomes):
+                lines.append(f"| {name} {100 * v:.0f} cm | " + ", ".join(f"{k} {m}" for k, m in c.most_common()) + " |")
         return "\n".join(lines)
 
     def summary(self) -> dict[str, Any]:
-        return {name: self.rate(name) for name in VARIANTS if self.rate(name)}
+        out: dict[str, Any] = {name: self.rate(name) for name in VARIANTS if self.rate(name)}
+        if self.outcomes:
+            out["outcomes"] = [[name, v, dict(c)] for (name, v), c in zip(self.points, self.outcomes)]
+        return out
 
     def plot(self, path: str | Path) -> Path:
         """Write the success curves (Fig. S2 A, B layout) as a PNG, with the paper's stated figures
@@ -176,13 +190,20 @@ def evaluate_jump_ablation(
     seconds: float = 8.0,
     hold_s: float = 1.0,
     command: str = "goal",
+    terminations: str = "all",
 ) -> AblationResult:
-    """Run every point of ``points`` (default: :func:`grid`) in ``env.num_envs / len(points)`` parallel envs."""
+    """Run every point of ``points`` (default: :func:`grid`) in ``env.num_envs / len(points)`` parallel envs.
+    ``terminations``: ``all`` (every term on, the deployed policy) or ``task`` (as the task file sets them, the
+    state of training before Table S10's switches: what an early checkpoint was trained with)."""
+    if terminations not in TERMINATIONS:
+        raise ValueError(f"unknown terminations '{terminations}'; valid: {', '.join(TERMINATIONS)}")
     points = tuple(points or grid())
     n, dev = env.num_envs, env.device
     if n % len(points):
         raise ValueError(f"num_envs ({n}) must be a multiple of the number of points ({len(points)})")
     env.set_evaluation_mode()
+    if terminations == "task":
+        env.termination_manager.restore_configured()
     env.reset()
     lay = _layouts(points, n, dev)
     center = torch.stack(((lay["x_lo"] + lay["x_hi"]) / 2, torch.zeros_like(lay["x_lo"])), -1)
@@ -198,8 +219,12 @@ def evaluate_jump_ablation(
     landed_at = torch.full((n,), -1, dtype=torch.long, device=dev)
     success = torch.zeros(n, dtype=torch.bool, device=dev)
     arange, hold = torch.arange(n, device=dev), int(hold_s / env.step_dt)
+    tm = env.termination_manager
+    ended_by = torch.zeros(n, len(tm.names), dtype=torch.bool, device=dev)  # the terms that ended each episode
     for k in range(int(seconds / env.step_dt)):
         obs, _, _, extras = env.step(act(actor, obs, n))
+        ending = alive & extras["terminated"]
+        ended_by |= ending[:, None] & tm.table
         alive &= ~extras["terminated"]
         current = lay["stages"][arange, stage.clamp(max=1)]
         stage = stage + (alive & (stage < lay["num_stages"]) & _in_stage(env, current)).long()
@@ -209,4 +234,29 @@ def evaluate_jump_ablation(
         success |= alive & upright & (landed_at >= 0) & (k - landed_at >= hold)
         if k % 50 == 49 and not (alive & ~success).any():
             break
-    return AblationResult(points, success.float().view(-1, len(points)).mean(0).cpu(), n // len(points))
+    outcomes = _outcomes(env, lay, success, ended_by, landed_at >= 0, len(points))
+    return AblationResult(points, success.float().view(-1, len(points)).mean(0).cpu(), n // len(points), outcomes)
+
+
+def _outcomes(
+    env: Any, lay: dict[str, torch.Tensor], success: torch.Tensor, ended_by: torch.Tensor, landed: torch.Tensor, p: int
+) -> list[Counter]:
+    """Episodes per outcome (:data:`OUTCOMES`) of each of the ``p`` points, from the end of the evaluation."""
+    wheels, _ = wheel_state(env)
+    rear = wheels[:, 0]
+    beside = rear[:, 1].abs() > TABLE_HALF_WIDTH
+    names = env.termination_manager.names
+    ended, success, landed, beside = (t.cpu() for t in (ended_by, success, landed, beside))
+    out = [Counter() for _ in range(p)]
+    for i in range(len(success)):  # once per evaluation, after the episodes: not in any step path
+        terms = [names[j] for j in torch.nonzero(ended[i]).flatten().tolist()]
+        if success[i]:
+            what = "success"
+        elif terms:
+            what = "terminated: " + ",".join(terms)
+        elif landed[i]:
+            what = "on the target, not held"
+        else:
+            what = "beside the table" if beside[i] else "short of the target"
+        out[i % p][what] += 1
+    return out

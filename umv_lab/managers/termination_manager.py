@@ -23,6 +23,7 @@ class TerminationManager:
         n, dev = env.num_envs, env.device
         self.names = [t.name for t in self.terms]
         self.enabled = {t.name: bool(t.settings["enabled"]) for t in self.terms}
+        self.configured = dict(self.enabled)  # as the task file sets them (before any curriculum switch)
         self._table = torch.zeros(n, len(self.terms), dtype=torch.bool, device=dev)  # one column per term
         self.values = dict(zip(self.names, self._table.unbind(1)))
         self._is_time_out = torch.tensor([bool(t.settings["time_out"]) for t in self.terms], device=dev)
@@ -42,6 +43,11 @@ class TerminationManager:
         """Switch every term on (the end of training: every curriculum switch made)."""
         for name in self.names:
             self.set_enabled(name, True)
+
+    def restore_configured(self) -> None:
+        """Switch every term back to the task file's setting (training's start, before Table S10's switches)."""
+        for name, enabled in self.configured.items():
+            self.set_enabled(name, enabled)
 
     def set_param(self, name: str, key: str, value: Any) -> None:
         """Change a parameter of function term ``name`` (threshold curricula)."""
