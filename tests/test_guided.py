@@ -167,3 +167,5 @@ def test_guided_eval_runs_on_an_untrained_policy(task, suite, tmp_path, capsys):
     result = json.loads((out / f"{suite}.json").read_text())
     assert result["suite"] == suite and result["episodes"] == 4 and 0.0 <= result["success"] <= 1.0
     assert sum(result["failures"].values()) == 4 - round(4 * result["success"])
+    # the terminated episodes are named by the terms that ended them, each once
+    assert sum(result["terminated_by"].values()) == result["failures"]["terminated"]

@@ -13,6 +13,7 @@ from typing import Any
 
 import torch
 
+from umv_lab.eval.ended_by import EndedBy
 from umv_lab.eval.report import report
 from umv_lab.utils.math import wrap_to_pi, yaw_from_quat
 
@@ -32,7 +33,7 @@ class GuidedResult:
     suite: str
     success: torch.Tensor
     reasons: dict[str, int]
-    extra: dict[str, float]
+    extra: dict[str, Any]  # figures, and ``terminated_by``: episodes per set of terms that ended them
 
     @property
     def rate(self) -> float:
@@ -42,7 +43,7 @@ class GuidedResult:
         n = int(self.success.numel())
         lines = [f"| {self.suite} | episodes | success |", "|---|---|---|", f"| | {n} | {self.rate:.3f} |", ""]
         lines += [f"- {k}: {v}" for k, v in self.reasons.items() if v]
-        lines += [f"- {k}: {v:.3f}" for k, v in self.extra.items()]
+        lines += [f"- {k}: {v:.3f}" if isinstance(v, float) else f"- {k}: {v}" for k, v in self.extra.items()]
         return "\n".join(lines)
 
     def summary(self) -> dict[str, Any]:
@@ -90,9 +91,10 @@ def evaluate_hop(env: Any, actor: Any, seconds: float = 8.0, command: str = "gui
     upright_for = torch.zeros(n, dtype=torch.long, device=dev)
     success = torch.zeros(n, dtype=torch.bool, device=dev)
     hold = round(HOLD_S / env.step_dt)
-    obs = env.obs
+    obs, ended_by = env.obs, EndedBy(env)
     for k in range(round(seconds / env.step_dt)):
         obs, _, _, extras = env.step(act(actor, obs, n))
+        ended_by.update(alive & ~success, extras["terminated"])
         alive &= ~extras["terminated"] | success
         clearance, down = _tyre_clearance(env)
         best = torch.where(cmd.triggered & alive, torch.maximum(best, clearance), best)
@@ -110,7 +112,11 @@ def evaluate_hop(env: Any, actor: Any, seconds: float = 8.0, command: str = "gui
         "too low": int((alive & cmd.done & ~cleared).sum()),
         "no landing / drive-on": int((alive & cmd.done & cleared & ~success).sum()),
     }
-    extra = {"apex": apex, "mean_best_clearance": float(best.clamp(min=0.0).mean())}
+    extra = {
+        "apex": apex,
+        "mean_best_clearance": float(best.clamp(min=0.0).mean()),
+        "terminated_by": ended_by.counts(~alive),
+    }
     return GuidedResult("hop", success.cpu(), reasons, extra)
 
 
@@ -135,9 +141,10 @@ def evaluate_turn(
     near = torch.zeros_like(success)
     still = torch.zeros_like(success)
     hold = round(HOLD_S / env.step_dt)
-    obs = env.obs
+    obs, ended_by = env.obs, EndedBy(env)
     for k in range(round(seconds / env.step_dt)):
         obs, _, _, extras = env.step(act(actor, obs, n))
+        ended_by.update(alive & ~decided, extras["terminated"])
         alive &= ~extras["terminated"] | decided
         since = since + cmd.done.long()
         now = alive & ~decided & (since >= hold)
@@ -161,7 +168,7 @@ def evaluate_turn(
         "off the end": int((decided & heading_ok & ~near).sum()),
         "not upright and still": int((decided & heading_ok & near & ~still).sum()),
     }
-    return GuidedResult("turn", success.cpu(), reasons, {"margin": margin})
+    return GuidedResult("turn", success.cpu(), reasons, {"margin": margin, "terminated_by": ended_by.counts(~alive)})
 
 
 def run_guided_suite(opts: dict[str, Any], overrides: list[str]) -> int:

@@ -18,6 +18,7 @@ from typing import Any
 
 import torch
 
+from umv_lab.eval.ended_by import EndedBy
 from umv_lab.eval.waypoints import on_surface, set_tables, wheel_state
 from umv_lab.mdp.terrain import place_robot
 from umv_lab.rl.policy import act
@@ -219,12 +220,10 @@ def evaluate_jump_ablation(
     landed_at = torch.full((n,), -1, dtype=torch.long, device=dev)
     success = torch.zeros(n, dtype=torch.bool, device=dev)
     arange, hold = torch.arange(n, device=dev), int(hold_s / env.step_dt)
-    tm = env.termination_manager
-    ended_by = torch.zeros(n, len(tm.names), dtype=torch.bool, device=dev)  # the terms that ended each episode
+    ended_by = EndedBy(env)
     for k in range(int(seconds / env.step_dt)):
         obs, _, _, extras = env.step(act(actor, obs, n))
-        ending = alive & extras["terminated"]
-        ended_by |= ending[:, None] & tm.table
+        ended_by.update(alive, extras["terminated"])
         alive &= ~extras["terminated"]
         current = lay["stages"][arange, stage.clamp(max=1)]
         stage = stage + (alive & (stage < lay["num_stages"]) & _in_stage(env, current)).long()
@@ -239,21 +238,19 @@ def evaluate_jump_ablation(
 
 
 def _outcomes(
-    env: Any, lay: dict[str, torch.Tensor], success: torch.Tensor, ended_by: torch.Tensor, landed: torch.Tensor, p: int
+    env: Any, lay: dict[str, torch.Tensor], success: torch.Tensor, ended_by: EndedBy, landed: torch.Tensor, p: int
 ) -> list[Counter]:
     """Episodes per outcome (:data:`OUTCOMES`) of each of the ``p`` points, from the end of the evaluation."""
     wheels, _ = wheel_state(env)
-    rear = wheels[:, 0]
-    beside = rear[:, 1].abs() > TABLE_HALF_WIDTH
-    names = env.termination_manager.names
-    ended, success, landed, beside = (t.cpu() for t in (ended_by, success, landed, beside))
+    beside = wheels[:, 0, 1].abs() > TABLE_HALF_WIDTH  # the rear wheel
+    success, landed, beside = (t.cpu() for t in (success, landed, beside))
     out = [Counter() for _ in range(p)]
     for i in range(len(success)):  # once per evaluation, after the episodes: not in any step path
-        terms = [names[j] for j in torch.nonzero(ended[i]).flatten().tolist()]
+        terminated = ended_by.label(i)
         if success[i]:
             what = "success"
-        elif terms:
-            what = "terminated: " + ",".join(terms)
+        elif terminated:
+            what = terminated
         elif landed[i]:
             what = "on the target, not held"
         else:
