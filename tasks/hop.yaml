@@ -99,6 +99,14 @@ env:
     guideline_deviation: {func: guideline_deviation, params: {command: guide, margin: 0.4, max_lag: 0.5}}  # (d) margins: docs/guided_tasks.md
     keyframe_deviation: {func: keyframe_deviation, params: {command: guide, margin: 0.8}}               # (d) rad
 
+  curriculum:                   # added to curricula/guided.yaml. With the margin at the apex (0.4 m) a robot that rolls
+    # under the hop stays within it: CPU runs completed the guideline without leaving the ground, and a margin of
+    # 0.2 m from the start stalled at the rise (docs/guided_tasks.md). So 0.4 m until the first completion, then
+    # down to 0.1 m over 3000 iterations, in 1 cm steps.
+    guideline_margin:
+      func: termination_param_ramp_after_success
+      params: {term: guideline_deviation, param: margin, start: 0.4, end: 0.1, ramp_iterations: 3000, command: guide}
+
   events:                       # Table S8, column "Guided Tracking"
     reset_state:
       func: reset_robot_state

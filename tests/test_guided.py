@@ -169,3 +169,12 @@ def test_guided_eval_runs_on_an_untrained_policy(task, suite, tmp_path, capsys):
     assert sum(result["failures"].values()) == 4 - round(4 * result["success"])
     # the terminated episodes are named by the terms that ended them, each once
     assert sum(result["terminated_by"].values()) == result["failures"]["terminated"]
+
+
+def test_the_hop_adds_its_margin_ramp_to_the_guided_curriculum():
+    from umv_lab.config.loader import compose_task
+
+    hop, turn = (compose_task(t)["env"]["curriculum"] for t in ("hop", "three_point_turn"))
+    assert set(hop) == set(turn) | {"guideline_margin"}  # the shared file's terms, and the task's own
+    ramp = hop["guideline_margin"]["params"]
+    assert ramp["term"] == "guideline_deviation" and ramp["end"] < ramp["start"]

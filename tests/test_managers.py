@@ -266,6 +266,41 @@ def test_a_termination_threshold_ramps_between_two_iterations():
         assert tm.compute().nonzero().flatten().tolist() == ended, it
 
 
+def test_a_termination_threshold_ramps_after_the_first_success_in_steps():
+    from types import SimpleNamespace
+
+    env = StandIn()  # x = 0, 1, ..., 5
+    env.learning_iteration = 0
+    env.termination_manager = tm = TerminationManager(
+        env, {"high": {"func": "test_above", "params": {"threshold": 9.0}}}
+    )
+    successes = _Successes(env.num_envs)
+    env.command_manager = SimpleNamespace(term=lambda name: successes)
+    ramp = {"term": "high", "param": "threshold", "start": 4.5, "end": 2.5, "ramp_iterations": 8, "command": "goal"}
+    cm = CurriculumManager(
+        env, {"ramp": {"func": "termination_param_ramp_after_success", "params": {**ramp, "step": 0.5}}}
+    )
+    mask = torch.ones(env.num_envs, dtype=torch.bool)
+    # (iteration, a success finished at it, logged threshold): held until the first success (iteration 10), then
+    # 2 per 8 iterations in steps of 0.5 (a step of 0.25 rounds to the nearest step), held at the end
+    for it, success, value in (
+        (0, False, 4.5),
+        (9, False, 4.5),
+        (10, True, 4.5),
+        (12, False, 4.0),
+        (13, False, 4.0),
+        (14, False, 3.5),
+        (18, False, 2.5),
+        (40, False, 2.5),
+    ):
+        successes.values[:] = float(success)
+        env.learning_iteration = it
+        cm.compute(mask)
+        assert cm.logs()["Curriculum/ramp"] == pytest.approx(value), it
+        assert tm.term("high").params["threshold"] == pytest.approx(value), it
+    assert tm.compute().nonzero().flatten().tolist() == [3, 4, 5]
+
+
 def test_a_reward_weight_switches_after_the_first_success():
     from types import SimpleNamespace
 

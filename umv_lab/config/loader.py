@@ -110,7 +110,7 @@ def compose_task(task: str, curriculum: str | None = None) -> dict[str, Any]:
             f"task {task}: unknown sim keys {sorted(unknown)}; valid: {', '.join(f.name for f in fields(SimCfg))}"
         )
     env = copy.deepcopy(spec["env"])
-    env["curriculum"] = terms
+    env["curriculum"] = {**terms, **(env.get("curriculum") or {})}  # a task's own terms add to (or replace) the file's
     return {
         "task": spec["name"],
         "formulation": spec["formulation"],

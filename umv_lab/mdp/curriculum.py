@@ -43,11 +43,16 @@ def termination_param_ramp(
     ("linear interp. A to B", Table S10). The term is enabled from ``from_iteration``."""
     tm = env.termination_manager
     it = env.learning_iteration
-    frac = min(max((it - from_iteration) / max(to_iteration - from_iteration, 1), 0.0), 1.0)
-    value = start + frac * (end - start)
+    value = _ramp(start, end, it - from_iteration, to_iteration - from_iteration)
     tm.set_param(term, param, value)
     tm.set_enabled(term, it >= from_iteration)
     return value
+
+
+def _ramp(start: float, end: float, done: float, length: float) -> float:
+    """``start`` before the ramp (``done`` <= 0), ``end`` after ``length`` iterations, linear between."""
+    frac = min(max(done / max(length, 1), 0.0), 1.0)
+    return start + frac * (end - start)
 
 
 class FirstSuccess:
@@ -114,6 +119,32 @@ def termination_after_success(
     if first is not None and env.learning_iteration >= first + after_iterations:
         tm.set_enabled(term, True)
     return float(tm.enabled[term])
+
+
+@register("curriculum")
+def termination_param_ramp_after_success(
+    env: Any,
+    env_mask: torch.Tensor,
+    term: str,
+    param: str,
+    start: float,
+    end: float,
+    ramp_iterations: int,
+    command: str,
+    metric: str = "success",
+    threshold: float = 0.0,
+    after_iterations: int = 0,
+    step: float = 0.01,
+) -> float:
+    """Hold termination ``term``'s ``param`` at ``start`` until ``after_iterations`` past the first success, then
+    ramp it linearly to ``end`` over ``ramp_iterations`` (the guided column's "after success" schedules, applied
+    to a threshold), in steps of ``step`` so that a captured env step is re-captured only at each step; logs the
+    value."""
+    first = first_success_iteration(env, command, metric, threshold)
+    done = -1 if first is None else env.learning_iteration - first - after_iterations
+    value = round(_ramp(start, end, done, ramp_iterations) / step) * step
+    env.termination_manager.set_param(term, param, value)
+    return value
 
 
 @register("curriculum")
