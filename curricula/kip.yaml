@@ -12,16 +12,17 @@ head_pos_limit:
   func: termination_after
   params: {term: head_pos_limit, after_iteration: 1000}
 
-# "linear interp. A to B": on from A at the lenient start, the threshold ramped to its final value at B.
+# "linear interp. A to B": on from A at the lenient start, the threshold ramped to its final value at B, in steps
+# of 0.01 (a captured env step is re-captured once a step: 50-200 times, not every iteration of the ramp).
 motor_velocity:                 # 4000 -> 5000: motor speed over no-load speed, 1.5x -> 1.0x
   func: termination_param_ramp
-  params: {term: motor_velocity, param: ratio, start: 1.5, end: 1.0, from_iteration: 4000, to_iteration: 5000}
+  params: {term: motor_velocity, param: ratio, start: 1.5, end: 1.0, from_iteration: 4000, to_iteration: 5000, step: 0.01}
 motor_effort:                   # 5500 -> 6500: PD command over the stall torque, 4x -> 2x (jump's final 2x)
   func: termination_param_ramp
-  params: {term: motor_effort, param: ratio, start: 4.0, end: 2.0, from_iteration: 5500, to_iteration: 6500}
+  params: {term: motor_effort, param: ratio, start: 4.0, end: 2.0, from_iteration: 5500, to_iteration: 6500, step: 0.01}
 head_neck_torque:               # 6500 -> 7500: applied torque over the joint's stall torque alone, 2.0x -> 1.25x
   func: termination_param_ramp       # (the best open-loop kip: 1.16x on q_h, whose motors also take the fins' reaction)
-  params: {term: head_neck_torque, param: ratio, start: 2.0, end: 1.25, from_iteration: 6500, to_iteration: 7500}
+  params: {term: head_neck_torque, param: ratio, start: 2.0, end: 1.25, from_iteration: 6500, to_iteration: 7500, step: 0.01}
 
 # Table S4 footnote 1: -1e-12 at first, the table's weight after 2000 iterations.
 action_rate_s:

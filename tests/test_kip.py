@@ -112,7 +112,13 @@ def test_termination_ramp_reaches_its_threshold_at_the_stated_iteration(name):
     assert at(p["from_iteration"] - 1) == pytest.approx(p["start"]) and not tm.enabled[p["term"]]
     assert at(p["from_iteration"]) == pytest.approx(p["start"]) and tm.enabled[p["term"]]
     mid = (p["from_iteration"] + p["to_iteration"]) // 2
-    assert at(mid) == pytest.approx((p["start"] + p["end"]) / 2, rel=1e-3)
+    step = p.get("step", 0.0)
+    assert at(mid) == pytest.approx((p["start"] + p["end"]) / 2, abs=step / 2 + 1e-6)
+    # in steps: the threshold (and so a captured env step) changes once a step, not every iteration
+    values = {round(at(it), 6) for it in range(p["from_iteration"], p["to_iteration"] + 1)}
+    assert len(values) <= (
+        round(abs(p["start"] - p["end"]) / step) + 1 if step else p["to_iteration"] - p["from_iteration"] + 1
+    )
     assert at(p["to_iteration"]) == pytest.approx(p["end"])
     assert at(p["to_iteration"] + 5000) == pytest.approx(p["end"]) and tm.params[p["term"]] == pytest.approx(p["end"])
     # evaluation mode disables the curriculum: the task file must hold the final threshold itself

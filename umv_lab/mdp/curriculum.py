@@ -38,21 +38,25 @@ def termination_param_ramp(
     end: float,
     from_iteration: int,
     to_iteration: int,
+    step: float = 0.0,
 ) -> float:
     """Ramp termination ``term``'s ``param`` from ``start`` (lenient) to ``end`` between two iterations
-    ("linear interp. A to B", Table S10). The term is enabled from ``from_iteration``."""
+    ("linear interp. A to B", Table S10). The term is enabled from ``from_iteration``. ``step`` > 0 moves the
+    value in steps of that size, so that a captured env step is re-captured once a step, not every iteration."""
     tm = env.termination_manager
     it = env.learning_iteration
-    value = _ramp(start, end, it - from_iteration, to_iteration - from_iteration)
+    value = _ramp(start, end, it - from_iteration, to_iteration - from_iteration, step)
     tm.set_param(term, param, value)
     tm.set_enabled(term, it >= from_iteration)
     return value
 
 
-def _ramp(start: float, end: float, done: float, length: float) -> float:
-    """``start`` before the ramp (``done`` <= 0), ``end`` after ``length`` iterations, linear between."""
+def _ramp(start: float, end: float, done: float, length: float, step: float = 0.0) -> float:
+    """``start`` before the ramp (``done`` <= 0), ``end`` after ``length`` iterations, linear between; rounded to
+    a multiple of ``step`` when it is > 0."""
     frac = min(max(done / max(length, 1), 0.0), 1.0)
-    return start + frac * (end - start)
+    value = start + frac * (end - start)
+    return round(value / step) * step if step > 0 else value
 
 
 class FirstSuccess:
@@ -142,7 +146,7 @@ def termination_param_ramp_after_success(
     value."""
     first = first_success_iteration(env, command, metric, threshold)
     done = -1 if first is None else env.learning_iteration - first - after_iterations
-    value = round(_ramp(start, end, done, ramp_iterations) / step) * step
+    value = _ramp(start, end, done, ramp_iterations, step)
     env.termination_manager.set_param(term, param, value)
     return value
 
