@@ -54,6 +54,14 @@ OPTIONS = {
 }
 
 
+def print_json(figures: dict, out: str | None) -> None:
+    """Print a probe's figures as JSON and, with ``out``, write the same text to that file."""
+    text = json.dumps(figures, indent=1, default=float)
+    print(text)
+    if out:
+        Path(out).write_text(text + "\n")
+
+
 def defaults_line(command: str) -> str:
     """``command``'s options with their defaults, as ``name=value`` words (``umv robot --help``)."""
     return " ".join(f"{o.name}={o.default}" for o in OPTIONS[command].options)

@@ -23,7 +23,6 @@ the table onto the ground below).
 
 from __future__ import annotations
 
-import json
 import math
 import sys
 import time
@@ -31,6 +30,7 @@ from dataclasses import asdict, dataclass
 
 import torch
 
+from umv_lab.capability.cli import print_json
 from umv_lab.cli.options import Command, Option
 from umv_lab.errors import ConfigError
 from umv_lab.robot import params as robot_params
@@ -342,11 +342,7 @@ def main(argv: list[str]) -> int:
             )
             return 2
     result = probe(opts["population"], opts["iterations"], opts["speed"], opts["table"], max_flight=opts["flight"])
-    text = json.dumps(asdict(result), indent=1)
-    print(text)
-    if opts["out"]:
-        with open(opts["out"], "w") as fh:
-            fh.write(text)
+    print_json(asdict(result), opts["out"])
     return 0
 
 

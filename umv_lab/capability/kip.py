@@ -23,6 +23,7 @@ from typing import Any
 
 import torch
 
+from umv_lab.capability.cli import print_json
 from umv_lab.cli.options import Command, Option
 
 KNOTS = 6
@@ -241,11 +242,7 @@ def main(argv: list[str]) -> int:
         return 2
     print("start pose at rest (zero actions, 2 s):", json.dumps(settle(), indent=1), flush=True)
     result = probe(opts["population"], opts["iterations"], rules=opts["rules"])
-    text = json.dumps(asdict(result), indent=1)
-    print(text)
-    if opts["out"]:
-        with open(opts["out"], "w") as f:
-            f.write(text)
+    print_json(asdict(result), opts["out"])
     return 0
 
 

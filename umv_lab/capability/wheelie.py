@@ -21,7 +21,6 @@ population=32 iterations=16).
 
 from __future__ import annotations
 
-import json
 import math
 import sys
 import time
@@ -30,6 +29,7 @@ from typing import Any
 
 import torch
 
+from umv_lab.capability.cli import print_json
 from umv_lab.cli.options import Command, Option
 from umv_lab.robot import params as robot_params
 from umv_lab.sim.config import SimCfg
@@ -507,11 +507,7 @@ def main(argv: list[str]) -> int:
         print(f"wheelie probe: unknown probes {unknown}; valid: {', '.join(PROBES)}", file=sys.stderr)
         return 2
     result = run_probe(tuple(opts["probes"]), opts["population"], opts["iterations"])
-    text = json.dumps(result, indent=1, default=float)
-    print(text)
-    if opts["out"]:
-        with open(opts["out"], "w") as f:
-            f.write(text + "\n")
+    print_json(result, opts["out"])
     return 0
 
 

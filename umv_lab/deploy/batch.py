@@ -29,8 +29,7 @@ class BatchedMotorModel(MotorConstants):
 
     def __init__(self, motor: dict[str, Any], num_envs: int) -> None:
         super().__init__(motor)
-        groups = motor["groups"]
-        n, a, g = num_envs, len(self.joints), len(groups)
+        n, a, g = num_envs, len(self.joints), len(self.group_names)
         self.kp = np.zeros((n, a))
         self.kd = np.zeros((n, a))
         self.bus_voltage = np.full(n, self.v_oc)

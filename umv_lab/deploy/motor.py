@@ -47,11 +47,10 @@ class MotorModel(MotorConstants):
 
     def __init__(self, motor: dict[str, Any], kp: np.ndarray, kd: np.ndarray) -> None:
         super().__init__(motor)
-        groups = motor["groups"]
         self.kp = np.asarray(kp, dtype=np.float64)
         self.kd = np.asarray(kd, dtype=np.float64)
         self.bus_voltage = self.v_oc
-        self.current = np.zeros(len(groups))
+        self.current = np.zeros(len(self.group_names))
         self.electrical_power = 0.0
         self.tau_cmd = np.zeros(len(self.joints))
 
