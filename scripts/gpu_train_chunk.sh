@@ -6,6 +6,7 @@
 # The run lives in /tmp/runs/<task>/<time>; its config, latest checkpoint, events and log go to $OUT/<task>/.
 # Two chunks can run side by side on one GPU (each is bound by kernel launches); two of the same task need
 # CHUNK_NAME=<name> each: runs under /tmp/runs/<name>/<task>/<time>, results in $OUT/<name>/.
+# CHUNK_BUNDLE=1 packs $OUT/<name>/ into one file $OUT/<name>.tgz (a call brings back at most 8 files: 4 chunks).
 set -uo pipefail
 export PYTHONPATH=/tmp/site:$PWD PYTHONUNBUFFERED=1 GIT_PYTHON_REFRESH=quiet
 secs=$1; task=$2; resume=${3:--}; shift 3 || shift $#
@@ -26,3 +27,4 @@ last=$(ls "$run"/model_*.pt | sort -V | tail -1); cp "$last" "$out/"
 tar czf "$out/events.tgz" -C "$run" $(cd "$run" && ls events.out.tfevents.*)
 grep -E "Learning iteration|Steps per second|Mean reward|Mean episode length|error_|success|terrain_level|Collection time|Learning time" \
   "$out/train.log" | tail -14 | sed "s/^/[$name] /"
+if [ "${CHUNK_BUNDLE:-0}" = 1 ]; then tar czf "$out.tgz" -C "$(dirname "$out")" "$name" && rm -rf "$out"; fi
