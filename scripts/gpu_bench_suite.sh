@@ -6,6 +6,7 @@
 #                                        states, PPO with the graphed update
 #   scripts/gpu_bench_suite.sh eager     the profile with env.compile=false
 #   scripts/gpu_bench_suite.sh table     (a), (b), (c) at 1024, 4096 and 8192 worlds
+#   scripts/gpu_bench_suite.sh tyres     (b) of drive and jump at 4096 worlds for each tyre shape (docs/benchmarks.md)
 #   scripts/gpu_bench_suite.sh tests     the GPU-only tests (CUDA graphs, graphed PPO update, sync-free rollout)
 #   scripts/gpu_bench_suite.sh lease     probe, tests and table in one call (about 7 minutes); the table uses the
 #                                        graphed PPO update if the probe's run of it captured
@@ -30,6 +31,14 @@ case "${1:-probe}" in
     ;;
   table)
     timeout 500 bash scripts/gpu_bench.sh "[1024,4096,8192]" all table eager=false "${@:2}" 2>&1 | quiet | tail -8
+    ;;
+  tyres)
+    for task in drive jump; do
+      for tyre in "sim.tyre_shape=mesh" "sim.tyre_shape=cylinder" "sim.tyre_shape=capsules sim.nconmax=160 sim.njmax=192"; do
+        tag=${task}_$(echo "$tyre" | cut -d' ' -f1 | cut -d= -f2)
+        timeout 150 bash scripts/gpu_bench.sh "[4096]" env "tyre_$tag" "task=$task" $tyre 2>&1 | grep "^| 4096" | sed "s/^/$tag /"
+      done
+    done
     ;;
   lease)
     bash "$0" probe

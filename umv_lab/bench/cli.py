@@ -10,6 +10,8 @@ time, kernels and costliest kernels; adds the physics section's rate and share t
 until training-time metrics first reach their targets (``umv_lab/bench/time_to_skill.py``).
 ``umv bench contacts task=<task>``: what the solver is given in the env's states: contacts and constraint rows
 per world against their buffers, broadphase pairs, solver iterations, contacts by geom pair.
+``umv bench fidelity [sim.*=...]``: scripted drop and roll probes of the contacts (``umv_lab/bench/fidelity.py``),
+the figures a physics change must keep.
 Any other ``a.b=value`` / ``+a.b=value`` / ``~a.b`` argument overrides the task config, as in ``umv train``.
 """
 
@@ -25,7 +27,7 @@ import torch
 from umv_lab.cli.options import Command, Option, num_envs_option
 from umv_lab.errors import ConfigError
 
-MODES = ("physics", "env", "ppo", "all", "train", "contacts")
+MODES = ("physics", "env", "ppo", "all", "train", "contacts", "fidelity")
 OPTIONS = Command(
     "bench",
     (
@@ -46,7 +48,7 @@ OPTIONS = Command(
         Option("run", help="train: read this finished run's events instead of training"),
     ),
     overrides=True,
-    usage="bench physics|env|ppo|all|train|contacts [options] [overrides]",
+    usage="bench physics|env|ppo|all|train|contacts|fidelity [options] [overrides]",
 )
 
 
@@ -184,6 +186,24 @@ def bench_contacts(o: dict[str, Any], device: str) -> int:
     return 0
 
 
+def bench_fidelity(o: dict[str, Any], device: str) -> int:
+    """``umv bench fidelity``: the drop and roll probes on the task's simulation settings and the overrides."""
+    from dataclasses import asdict
+
+    from umv_lab.bench.fidelity import format_fidelity, run_fidelity
+    from umv_lab.config.loader import sim_cfg
+
+    sim = asdict(sim_cfg(_cfg(o["task"], device, 1, overrides=o["overrides"])))
+    keep = {k: sim[k] for k in sim if k not in ("num_envs", "device", "num_obstacles", "use_graph")}
+    result = run_fidelity(keep, device=device)
+    result["hardware"] = hardware(device)
+    print(format_fidelity(result))
+    if o["out"]:
+        with open(o["out"], "w") as f:
+            json.dump({"task": o["task"], "overrides": o["overrides"], **result}, f, indent=2)
+    return 0
+
+
 def bench_train(o: dict[str, Any], device: str) -> int:
     """``umv bench train``: time to a skill, from a new training run or a finished run's events."""
     from pathlib import Path
@@ -230,6 +250,8 @@ def run_bench(args: list[str]) -> int:
         return bench_train(o, device)
     if mode == "contacts":
         return bench_contacts(o, device)
+    if mode == "fidelity":
+        return bench_fidelity(o, device)
     rows = []
     ov = o["overrides"]
     for n in o["num_envs"]:

@@ -225,6 +225,16 @@ TRAIN_OPTIONS = Command(
 )
 
 
+def read_run_config(path: Path) -> dict[str, Any]:
+    """A run's saved ``config.yaml``, with the simulation settings added since it was written at their defaults
+    (each new ``SimCfg`` field defaults to the behaviour before it existed)."""
+    cfg = _read_yaml(path)
+    sim = asdict(SimCfg())
+    del sim["num_envs"], sim["formulation"]
+    cfg["sim"] = {**sim, **(cfg.get("sim") or {})}
+    return cfg
+
+
 def load_run_config(args: list[str]) -> dict[str, Any]:
     """Configuration for ``umv train``: from ``resume=<run dir>`` or ``task=<name | file.yaml>``, then overrides."""
     opts, overrides = TRAIN_OPTIONS.parse(args)
@@ -233,7 +243,7 @@ def load_run_config(args: list[str]) -> dict[str, Any]:
         path = run_dir / "config.yaml"
         if not path.is_file():
             raise ConfigError(f"resume: '{run_dir}' is not a run directory (no config.yaml there)")
-        cfg = _read_yaml(path)
+        cfg = read_run_config(path)
         cfg["run"]["resume_dir"] = str(run_dir)
     elif opts["task"]:
         cfg = compose_task(opts["task"], opts["curriculum"])
@@ -253,4 +263,7 @@ def sim_cfg(cfg: dict[str, Any]) -> SimCfg:
             raise ConfigError(
                 f"unknown key 'sim.{k}'{did_you_mean(k, sorted(valid))}; valid: {', '.join(sorted(valid))}"
             )
-    return SimCfg(**s)
+    try:
+        return SimCfg(**s)
+    except ValueError as e:
+        raise ConfigError(str(e)) from None

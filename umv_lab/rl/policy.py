@@ -6,7 +6,6 @@ from pathlib import Path
 from typing import Any
 
 import torch
-import yaml
 
 from umv_lab.errors import ConfigError
 from umv_lab.rl.checkpoints import load_checkpoint, resolve_checkpoint, run_dir_of
@@ -17,8 +16,9 @@ def run_config_of(checkpoint: Path) -> dict[str, Any]:
     path = run_dir_of(checkpoint) / "config.yaml"
     if not path.is_file():
         raise ConfigError(f"no config.yaml beside checkpoint '{checkpoint}': is it inside a run directory?")
-    with open(path) as f:
-        return yaml.safe_load(f)
+    from umv_lab.config.loader import read_run_config
+
+    return read_run_config(path)
 
 
 def checkpoint_config(checkpoint: str | Path) -> tuple[dict[str, Any], Path | None]:

@@ -11,6 +11,7 @@ import warp as wp
 from umv_lab.robot import params as robot_params
 from umv_lab.robot.assets import asset_path
 from umv_lab.sim.config import SimCfg
+from umv_lab.sim.tyre_shapes import replace_tyres
 
 BURIED_Z = -20.0  # obstacles start buried far below the ground plane
 OBSTACLE_HALF_EXTENT = 2.0  # initial half extent of obstacle boxes (their broad-phase bound)
@@ -47,6 +48,9 @@ def _robot_builder(cfg: SimCfg) -> newton.ModelBuilder:
         enable_self_collisions=False,  # a bike's links never collide with each other
         mesh_maxhullvert=-1,  # keep the tyre hull's vertices (MuJoCo otherwise cuts it to 64)
         load_visual_shapes=False,
+    )
+    replace_tyres(
+        builder, robot_params.UMV.tyre, cfg.tyre_shape, cfg.tyre_capsules, cfg.tyre_sections, cfg.tyre_profile_points
     )
     joints = robot_params.joint_params(cfg.robot_version)
     for j, label in enumerate(builder.joint_label):
