@@ -133,6 +133,38 @@ def test_command_anchors_at_the_trigger_tracks_progress_and_completes():
     assert cmd.metric("success").tolist() == [1.0, 0.0] and cmd.metric("triggered").tolist() == [1.0, 0.0]
 
 
+def test_tracking_pays_the_closing_speed_on_the_path_and_less_on_the_ground_under_a_hop():
+    """guideline_progress is a rate: a bike moving along the guideline at v earns ~v per step (then x weight x
+    dt like every term), so Table S6's weight 200 is on the scale of the orientation term's 150; rolling on the
+    ground under the hop earns less than following the arc."""
+    from umv_lab.mdp.guideline_rewards import guideline_progress
+
+    dt, speed = 0.02, 2.0
+    guide = hop_guideline(apex=0.4)
+
+    def walk(on_ground: bool) -> list[float]:
+        env = _fake_env(1)
+        cmd = GuidelineCommand(env, guide, trigger_s=(0.0, 0.0), lookahead=0.3)
+        env.step_dt = dt
+        env.command_manager = SimpleNamespace(term=lambda name: cmd)
+        cmd.update(dt)
+        paid, s = [], 0.0
+        while not bool(cmd.done[0]) and len(paid) < 1000:
+            s = min(s + speed * dt, float(guide.length))
+            p = cmd.anchor.to_world(guide.point(torch.tensor([s])))[0]
+            if on_ground:
+                p[2] = 0.0
+            env.robot.root_pos[0] = p
+            paid.append(float(guideline_progress(env)[0]))
+            cmd.update(dt)
+        return paid
+
+    on_path, grounded = walk(False), walk(True)
+    assert sum(on_path) / len(on_path) == pytest.approx(speed, rel=0.1)  # m/s of closing, not m per step
+    assert min(on_path) > 0.0
+    assert sum(grounded) < 0.95 * sum(on_path)
+
+
 def test_progress_does_not_jump_across_a_cusp():
     n = 1
     env = _fake_env(n)

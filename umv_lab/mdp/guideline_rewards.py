@@ -14,11 +14,13 @@ from umv_lab.mdp.rewards import track_lin_vel_x_exp
 
 @register("reward")
 def guideline_progress(env: Any, command: str = "guide") -> torch.Tensor:
-    """Table S6(A) "guideline tracking", read as ``d_{t-1} - d_t`` with ``d = ||x_bike - p_goal||`` and
-    ``p_goal`` of the last command update: positive when the bike closed in on the tracking point. 0 outside
-    the guideline (before the trigger, after completion)."""
+    """Table S6(A) "guideline tracking", read as ``(d_{t-1} - d_t) / dt`` with ``d = ||x_bike - p_goal||``,
+    ``p_goal`` of the last command update and ``dt`` the policy step: the speed [m/s] at which the bike closed in
+    on the tracking point (Isaac Lab's potential-based progress, whose potential is ``-d / dt``). The reward
+    manager multiplies every term by ``dt`` again, so a per-step distance would be paid ~50x less than a rate
+    (``docs/guided_tasks.md``). 0 outside the guideline (before the trigger, after completion)."""
     cmd = env.command_manager.term(command)
-    return (cmd.goal_distance - cmd.distance_to_goal()) * cmd.active.float()
+    return (cmd.goal_distance - cmd.distance_to_goal()) * cmd.active.float() / env.step_dt
 
 
 @register("reward")
