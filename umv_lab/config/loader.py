@@ -93,6 +93,14 @@ def task_spec(task: str, _seen: tuple[Path, ...] = (), _relative_to: Path | None
     return merged
 
 
+def _sim_defaults() -> dict[str, Any]:
+    """``SimCfg``'s defaults as a run configuration's ``sim`` section (``num_envs`` and ``formulation`` come
+    from ``env.num_envs`` and the task's formulation)."""
+    sim = asdict(SimCfg())
+    del sim["num_envs"], sim["formulation"]
+    return sim
+
+
 def compose_task(task: str, curriculum: str | None = None) -> dict[str, Any]:
     """The full configuration of ``task`` with its (or the given) curriculum, before overrides."""
     spec = task_spec(task)
@@ -101,9 +109,7 @@ def compose_task(task: str, curriculum: str | None = None) -> dict[str, Any]:
         raise ConfigError(f"task {task}: missing {', '.join(missing)} (give them, or base: <task> to start from one)")
     curriculum = curriculum or (spec.get("defaults") or {}).get("curriculum") or "none"
     terms = _read_yaml(_pick(CURRICULA_DIR, curriculum, "curriculum"))
-    sim = asdict(SimCfg())
-    del sim["num_envs"], sim["formulation"]  # set from env.num_envs and the task's formulation
-    sim.update(spec.get("sim") or {})
+    sim = {**_sim_defaults(), **(spec.get("sim") or {})}
     unknown = set(sim) - {f.name for f in fields(SimCfg)} | ({"num_envs", "formulation"} & set(spec.get("sim") or {}))
     if unknown:
         raise ConfigError(
@@ -229,9 +235,7 @@ def read_run_config(path: Path) -> dict[str, Any]:
     """A run's saved ``config.yaml``, with the simulation settings added since it was written at their defaults
     (each new ``SimCfg`` field defaults to the behaviour before it existed)."""
     cfg = _read_yaml(path)
-    sim = asdict(SimCfg())
-    del sim["num_envs"], sim["formulation"]
-    cfg["sim"] = {**sim, **(cfg.get("sim") or {})}
+    cfg["sim"] = {**_sim_defaults(), **(cfg.get("sim") or {})}
     return cfg
 
 

@@ -90,10 +90,9 @@ def replace_tyres(
     capsules: int = 32,
     sections: int = 0,
     profile_points: int = 0,
-) -> int:
-    """Replace the asset's tyre meshes in ``builder`` (one robot, before replication) by ``shape``; returns the
-    number of tyre shapes per wheel. ``mesh`` keeps the asset's mesh unless ``sections`` or ``profile_points``
-    (non-zero) ask for another tessellation."""
+) -> None:
+    """Replace the asset's tyre meshes in ``builder`` (one robot, before replication) by ``shape``. ``mesh`` keeps
+    the asset's mesh unless ``sections`` or ``profile_points`` (non-zero) ask for another tessellation."""
     if shape not in TYRE_SHAPES:
         raise ValueError(f"unknown tyre shape '{shape}'; valid: {', '.join(TYRE_SHAPES)}")
     shapes = _tyre_shapes(builder)
@@ -101,7 +100,7 @@ def replace_tyres(
         if sections or profile_points:
             sections, profile_points = sections or tyre.sections, profile_points or tyre.profile_points
             _retessellate(builder, shapes, replace(tyre, sections=sections, profile_points=profile_points))
-        return 1
+        return
     if not shapes:
         raise RuntimeError(f"robot asset has no '{TYRE_SHAPE_LABEL}' shapes to replace")
     for i in shapes:
@@ -127,4 +126,3 @@ def replace_tyres(
             )
             _copy_shape_attributes(builder, i, j)
             _copy_collision_filters(builder, i, j)
-    return 1 if shape == "cylinder" else capsules
