@@ -165,6 +165,32 @@ def test_tracking_pays_the_closing_speed_on_the_path_and_less_on_the_ground_unde
     assert sum(grounded) < 0.95 * sum(on_path)
 
 
+def test_tracking_rate_is_capped_at_the_guidelines_pace():
+    """With ``max_speed`` a bike racing along the turn's first arc earns no more than one at the pace,
+    so speed cannot buy what the key orientation (level, no lean) takes away."""
+    from umv_lab.mdp.guideline_rewards import guideline_progress
+
+    dt, guide = 0.02, three_point_turn_guideline()
+
+    def rate(speed: float, max_speed: float | None) -> float:
+        env = _fake_env(1)
+        cmd = GuidelineCommand(env, guide, trigger_s=(0.0, 0.0), lookahead=0.3)
+        env.step_dt = dt
+        env.command_manager = SimpleNamespace(term=lambda name: cmd)
+        cmd.update(dt)
+        paid, s = [], 0.0
+        for _ in range(round(0.5 / dt)):  # half a second, on the first arc (1.9 m)
+            s += speed * dt
+            env.robot.root_pos[0] = cmd.anchor.to_world(guide.point(torch.tensor([s])))[0]
+            paid.append(float(guideline_progress(env, max_speed=max_speed)[0]))
+            cmd.update(dt)
+        return sum(paid) / len(paid)
+
+    assert rate(3.0, None) == pytest.approx(3.0, rel=0.15)  # uncapped: paid the racing speed
+    assert rate(3.0, 0.6) <= 0.6 + 1e-6
+    assert rate(0.6, 0.6) == pytest.approx(rate(3.0, 0.6), rel=0.1)  # at the pace nothing is lost
+
+
 def test_progress_does_not_jump_across_a_cusp():
     n = 1
     env = _fake_env(n)

@@ -69,6 +69,13 @@ def _tyre_clearance(env: Any) -> tuple[torch.Tensor, torch.Tensor]:
     return (wheels[..., 2] - robot_params.UMV.wheel_radius).amin(1), down.all(1)
 
 
+def _guideline_speed(env: Any, cmd: Any, alive: torch.Tensor, peak: torch.Tensor) -> torch.Tensor:
+    """``peak (N,)`` raised to the bike's forward speed [m/s] where the guideline runs and the episode lives: a
+    policy that races along its guideline shows here (``docs/guided_tasks.md``)."""
+    speed = env.robot.root_lin_vel_b[:, 0].abs()
+    return torch.where(cmd.active & alive, torch.maximum(peak, speed), peak)
+
+
 def _start(env: Any, command: str) -> Any:
     env.set_evaluation_mode()
     env.reset()
@@ -90,9 +97,11 @@ def evaluate_hop(env: Any, actor: Any, seconds: float = 8.0, command: str = "gui
     landed = torch.zeros(n, dtype=torch.bool, device=dev)
     upright_for = torch.zeros(n, dtype=torch.long, device=dev)
     success = torch.zeros(n, dtype=torch.bool, device=dev)
+    peak_speed = torch.zeros(n, device=dev)
     hold = round(HOLD_S / env.step_dt)
     obs, ended_by = env.obs, EndedBy(env)
     for k in range(round(seconds / env.step_dt)):
+        peak_speed = _guideline_speed(env, cmd, alive, peak_speed)
         obs, _, _, extras = env.step(act(actor, obs, n))
         ended_by.update(alive & ~success, extras["terminated"])
         alive &= ~extras["terminated"] | success
@@ -115,6 +124,7 @@ def evaluate_hop(env: Any, actor: Any, seconds: float = 8.0, command: str = "gui
     extra = {
         "apex": apex,
         "mean_best_clearance": float(best.clamp(min=0.0).mean()),
+        "mean_peak_speed": float(peak_speed.mean()),
         "terminated_by": ended_by.counts(~alive),
     }
     return GuidedResult("hop", success.cpu(), reasons, extra)
@@ -140,9 +150,11 @@ def evaluate_turn(
     heading_ok = torch.zeros_like(success)
     near = torch.zeros_like(success)
     still = torch.zeros_like(success)
+    peak_speed = torch.zeros(n, device=dev)
     hold = round(HOLD_S / env.step_dt)
     obs, ended_by = env.obs, EndedBy(env)
     for k in range(round(seconds / env.step_dt)):
+        peak_speed = _guideline_speed(env, cmd, alive, peak_speed)
         obs, _, _, extras = env.step(act(actor, obs, n))
         ended_by.update(alive & ~decided, extras["terminated"])
         alive &= ~extras["terminated"] | decided
@@ -168,7 +180,8 @@ def evaluate_turn(
         "off the end": int((decided & heading_ok & ~near).sum()),
         "not upright and still": int((decided & heading_ok & near & ~still).sum()),
     }
-    return GuidedResult("turn", success.cpu(), reasons, {"margin": margin, "terminated_by": ended_by.counts(~alive)})
+    extra = {"margin": margin, "mean_peak_speed": float(peak_speed.mean()), "terminated_by": ended_by.counts(~alive)}
+    return GuidedResult("turn", success.cpu(), reasons, extra)
 
 
 def run_guided_suite(opts: dict[str, Any], overrides: list[str]) -> int:

@@ -13,14 +13,19 @@ from umv_lab.mdp.rewards import track_lin_vel_x_exp
 
 
 @register("reward")
-def guideline_progress(env: Any, command: str = "guide") -> torch.Tensor:
+def guideline_progress(env: Any, command: str = "guide", max_speed: float | None = None) -> torch.Tensor:
     """Table S6(A) "guideline tracking", read as ``(d_{t-1} - d_t) / dt`` with ``d = ||x_bike - p_goal||``,
     ``p_goal`` of the last command update and ``dt`` the policy step: the speed [m/s] at which the bike closed in
     on the tracking point (Isaac Lab's potential-based progress, whose potential is ``-d / dt``). The reward
     manager multiplies every term by ``dt`` again, so a per-step distance would be paid ~50x less than a rate
-    (``docs/guided_tasks.md``). 0 outside the guideline (before the trigger, after completion)."""
+    (``docs/guided_tasks.md``). ``max_speed`` [m/s]: the rate is capped there (the guideline's pace), else a policy
+    that races along a curved guideline earns more than one that follows it with the key orientation (a 1.2 m
+    turn at 3 m/s needs a 37 deg lean). 0 outside the guideline (before the trigger, after completion)."""
     cmd = env.command_manager.term(command)
-    return (cmd.goal_distance - cmd.distance_to_goal()) * cmd.active.float() / env.step_dt
+    rate = (cmd.goal_distance - cmd.distance_to_goal()) / env.step_dt
+    if max_speed is not None:
+        rate = rate.clamp(max=float(max_speed))
+    return rate * cmd.active.float()
 
 
 @register("reward")
