@@ -133,33 +133,36 @@ def test_command_anchors_at_the_trigger_tracks_progress_and_completes():
     assert cmd.metric("success").tolist() == [1.0, 0.0] and cmd.metric("triggered").tolist() == [1.0, 0.0]
 
 
+def _tracking_paid(
+    guide: Guideline, speed: float, steps: int, on_ground: bool = False, max_speed: float | None = None
+) -> list[float]:
+    """``guideline_progress`` of each step of a bike moved along ``guide`` at ``speed`` (its root dropped to the
+    ground with ``on_ground``) from the trigger, for ``steps`` steps or until the guideline completes."""
+    from umv_lab.mdp.guideline_rewards import guideline_progress
+
+    dt, env = 0.02, _fake_env(1)
+    cmd = GuidelineCommand(env, guide, trigger_s=(0.0, 0.0), lookahead=0.3)
+    env.step_dt = dt
+    env.command_manager = SimpleNamespace(term=lambda name: cmd)
+    cmd.update(dt)
+    paid, s = [], 0.0
+    while not bool(cmd.done[0]) and len(paid) < steps:
+        s = min(s + speed * dt, float(guide.length))
+        p = cmd.anchor.to_world(guide.point(torch.tensor([s])))[0]
+        if on_ground:
+            p[2] = 0.0
+        env.robot.root_pos[0] = p
+        paid.append(float(guideline_progress(env, max_speed=max_speed)[0]))
+        cmd.update(dt)
+    return paid
+
+
 def test_tracking_pays_the_closing_speed_on_the_path_and_less_on_the_ground_under_a_hop():
     """guideline_progress is a rate: a bike moving along the guideline at v earns ~v per step (then x weight x
     dt like every term), so Table S6's weight 200 is on the scale of the orientation term's 150; rolling on the
     ground under the hop earns less than following the arc."""
-    from umv_lab.mdp.guideline_rewards import guideline_progress
-
-    dt, speed = 0.02, 2.0
-    guide = hop_guideline(apex=0.4)
-
-    def walk(on_ground: bool) -> list[float]:
-        env = _fake_env(1)
-        cmd = GuidelineCommand(env, guide, trigger_s=(0.0, 0.0), lookahead=0.3)
-        env.step_dt = dt
-        env.command_manager = SimpleNamespace(term=lambda name: cmd)
-        cmd.update(dt)
-        paid, s = [], 0.0
-        while not bool(cmd.done[0]) and len(paid) < 1000:
-            s = min(s + speed * dt, float(guide.length))
-            p = cmd.anchor.to_world(guide.point(torch.tensor([s])))[0]
-            if on_ground:
-                p[2] = 0.0
-            env.robot.root_pos[0] = p
-            paid.append(float(guideline_progress(env)[0]))
-            cmd.update(dt)
-        return paid
-
-    on_path, grounded = walk(False), walk(True)
+    speed, guide = 2.0, hop_guideline(apex=0.4)
+    on_path, grounded = _tracking_paid(guide, speed, 1000), _tracking_paid(guide, speed, 1000, on_ground=True)
     assert sum(on_path) / len(on_path) == pytest.approx(speed, rel=0.1)  # m/s of closing, not m per step
     assert min(on_path) > 0.0
     assert sum(grounded) < 0.95 * sum(on_path)
@@ -168,22 +171,10 @@ def test_tracking_pays_the_closing_speed_on_the_path_and_less_on_the_ground_unde
 def test_tracking_rate_is_capped_at_the_guidelines_pace():
     """With ``max_speed`` a bike racing along the turn's first arc earns no more than one at the pace,
     so speed cannot buy what the key orientation (level, no lean) takes away."""
-    from umv_lab.mdp.guideline_rewards import guideline_progress
-
-    dt, guide = 0.02, three_point_turn_guideline()
+    guide = three_point_turn_guideline()
 
     def rate(speed: float, max_speed: float | None) -> float:
-        env = _fake_env(1)
-        cmd = GuidelineCommand(env, guide, trigger_s=(0.0, 0.0), lookahead=0.3)
-        env.step_dt = dt
-        env.command_manager = SimpleNamespace(term=lambda name: cmd)
-        cmd.update(dt)
-        paid, s = [], 0.0
-        for _ in range(round(0.5 / dt)):  # half a second, on the first arc (1.9 m)
-            s += speed * dt
-            env.robot.root_pos[0] = cmd.anchor.to_world(guide.point(torch.tensor([s])))[0]
-            paid.append(float(guideline_progress(env, max_speed=max_speed)[0]))
-            cmd.update(dt)
+        paid = _tracking_paid(guide, speed, 25, max_speed=max_speed)  # half a second, on the first arc (1.9 m)
         return sum(paid) / len(paid)
 
     assert rate(3.0, None) == pytest.approx(3.0, rel=0.15)  # uncapped: paid the racing speed
