@@ -182,6 +182,28 @@ def test_tracking_rate_is_capped_at_the_guidelines_pace():
     assert rate(0.6, 0.6) == pytest.approx(rate(3.0, 0.6), rel=0.1)  # at the pace nothing is lost
 
 
+def test_orientation_progress_pays_turning_towards_the_key_and_nothing_for_holding():
+    """keyframe_orientation_progress (Table S6's second form): turning towards the key orientation pays its rate,
+    holding any orientation pays 0, turning away costs."""
+    from umv_lab.mdp.guideline_rewards import keyframe_orientation_progress
+
+    dt, env = 0.02, _fake_env(3)
+    cmd = GuidelineCommand(env, three_point_turn_guideline(), trigger_s=(0.0, 0.0))
+    env.step_dt = dt
+    env.command_manager = SimpleNamespace(term=lambda name: cmd)
+    cmd.update(dt)  # anchored at heading 0: the key is level, heading 0
+    zeros = torch.zeros(3)
+
+    def set_yaw(yaw: list[float]) -> None:
+        env.robot.root_quat[:] = quat_from_euler_xyz(zeros, zeros, torch.tensor(yaw))
+
+    set_yaw([0.3, 0.3, 0.3])
+    cmd.update(dt)
+    set_yaw([0.2, 0.3, 0.4])  # towards the key, held, away
+    paid = keyframe_orientation_progress(env)
+    torch.testing.assert_close(paid, torch.tensor([0.1, 0.0, -0.1]) / dt, atol=1e-3, rtol=1e-3)
+
+
 def test_progress_does_not_jump_across_a_cusp():
     n = 1
     env = _fake_env(n)

@@ -57,6 +57,7 @@ class GuidelineCommand:
         self.progress = torch.zeros(n, device=dev)  # m along the guideline
         self.p_goal = torch.zeros(n, 3, device=dev)  # world
         self.goal_distance = torch.zeros(n, device=dev)  # |x - p_goal| at the last update
+        self.key_error = torch.zeros(n, device=dev)  # orientation error [rad] at the last update
         self._steps = torch.zeros(n, dtype=torch.long, device=dev)
         self._stats = LastEpisodeStat(["success", "progress", "triggered"], n, dev)
         self.reset(torch.ones(n, dtype=torch.bool, device=dev))
@@ -96,6 +97,7 @@ class GuidelineCommand:
         s = (self.progress + self.lookahead).clamp(max=self.guideline.length)
         self.p_goal.copy_(self.anchor.to_world(self.guideline.point(s)))
         self.goal_distance.copy_(self.distance_to_goal())
+        self.key_error.copy_(self.orientation_error())
 
     def update(self, dt: float) -> None:
         pos, yaw = self._pose()

@@ -38,6 +38,16 @@ def keyframe_orientation_exp(env: Any, command: str = "guide", sigma: float = 1.
 
 
 @register("reward")
+def keyframe_orientation_progress(env: Any, command: str = "guide") -> torch.Tensor:
+    """Table S6(A) "keyframe orientation tracking", its second form ``-(theta_t - theta_{t-1})``, read as a rate
+    like the tracking row: ``(theta_{t-1} - theta_t) / dt`` [rad/s], ``theta`` the angle to the key orientation of
+    the last command update. Unlike the kernel form it pays nothing for holding an orientation, so a robot that
+    stops on the guideline earns nothing by staying (``docs/guided_tasks.md``). 0 outside the guideline."""
+    cmd = env.command_manager.term(command)
+    return (cmd.key_error - cmd.orientation_error()) * cmd.active.float() / env.step_dt
+
+
+@register("reward")
 def guided_lin_vel_x_exp(env: Any, twist: str = "twist", command: str = "guide", sigma: float = 1.0) -> torch.Tensor:
     """``exp(-|v_x - v_c^x| / sigma^2)`` while the guideline is not running (before the trigger, after
     completion): the drive's forward-speed row (Table S5) for the twist command that Table S1 gives guided
