@@ -249,3 +249,33 @@ def test_the_hop_adds_its_margin_ramp_to_the_guided_curriculum():
     assert set(hop) == set(turn) | {"guideline_margin"}  # the shared file's terms, and the task's own
     ramp = hop["guideline_margin"]["params"]
     assert ramp["term"] == "guideline_deviation" and ramp["end"] < ramp["start"]
+
+
+def test_hop_sweep_finds_one_run_per_apex_and_refuses_duplicates(tmp_path):
+    from umv_lab.errors import ConfigError
+    from umv_lab.eval.hop_sweep import sweep_runs
+
+    for name, apex in (("h06", 0.6), ("h02", 0.2), ("h04", 0.4)):
+        (tmp_path / name).mkdir()
+        (tmp_path / name / "config.yaml").write_text(f"env:\n  commands:\n    guide:\n      params: {{apex: {apex}}}\n")
+    (tmp_path / "notes").mkdir()  # not a run: ignored
+    assert [(a, d.name) for a, d in sweep_runs(tmp_path)] == [(0.2, "h02"), (0.4, "h04"), (0.6, "h06")]
+    (tmp_path / "h04b").mkdir()
+    (tmp_path / "h04b" / "config.yaml").write_text("env:\n  commands:\n    guide:\n      params: {apex: 0.4}\n")
+    with pytest.raises(ConfigError, match="share an apex"):
+        sweep_runs(tmp_path)
+
+
+def test_hop_sweep_evaluates_each_height_with_its_own_guideline(tmp_path):
+    """The untrained baseline over two apexes: each point's episodes run the guideline of its height, and the
+    JSON and the plot are written."""
+    from umv_lab.eval.cli import run_eval
+
+    out = tmp_path / "sweep"
+    args = ["checkpoint=untrained:hop", "suite=hop_sweep", "heights=0.2,0.6", "repeats=4", "seconds=1.0"]
+    code = run_eval([*args, "sim.device=cpu", f"out={out}", "env.commands.guide.params.trigger_s=[0.1,0.2]"])
+    assert code == 0
+    points = json.loads((out / "hop_sweep.json").read_text())["points"]
+    assert [p["apex"] for p in points] == [0.2, 0.6]
+    assert all(p["episodes"] == 4 and 0.0 <= p["success"] <= 1.0 for p in points)
+    assert (out / "hop_sweep.png").stat().st_size > 0

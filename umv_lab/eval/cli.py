@@ -11,6 +11,7 @@ down's recorded end states. ``umv eval --help`` lists the options.
 Imitation policies (flip, flip_table, lateral_jump; also pi_lj0): ``suite=flip|flip_table|lateral_jump``
 (``umv_lab/eval/flip.py``, ``umv_lab/eval/lateral_jump.py``).
 Wheelie policies (steerable_wheelie, autonomous_wheelie): ``suite=wheelie`` (``umv_lab/eval/wheelie.py``).
+The hop-height sweep (Fig. S2 C, D): ``suite=hop_sweep checkpoint=<folder of hop runs>`` (``eval/hop_sweep.py``).
 """
 
 from __future__ import annotations
@@ -25,7 +26,7 @@ from umv_lab.eval.report import report
 SUITES = (
     *("ablation", "courses", "laps"),  # waypoint (jump, multi_jump)
     *("kip", "kip_loop"),  # pose (kip_up, kip_down)
-    *("hop", "turn"),  # guided (hop, three_point_turn)
+    *("hop", "turn", "hop_sweep"),  # guided (hop, three_point_turn; the sweep: a folder of hop runs)
     *("flip", "flip_table", "lateral_jump"),  # imitation (and pi_lj0)
     "wheelie",  # steerable_wheelie, autonomous_wheelie
 )
@@ -53,7 +54,11 @@ OPTIONS = Command(
             positive=True,
             help="waypoint: episodes per point [default: ablation 20, courses 4, laps 8]; kip: episodes [default 500]",
         ),
-        Option("heights", "floats", help="ablation: table heights [m] [default 0-1.6 every 0.2]"),
+        Option(
+            "heights",
+            "floats",
+            help="ablation: table heights [m] [default 0-1.6 every 0.2]; hop_sweep of untrained:hop: the apexes [m]",
+        ),
         Option("gaps", "floats", help="ablation: gaps [m] between two 40 cm tables [default 0-1 every 0.2]"),
         Option("variants", "strs", help="ablation: JumpUp, JumpDown, JumpUpDown, JumpGap [default all]"),
         Option(
@@ -84,6 +89,10 @@ def run_eval(args: list[str]) -> int:
         raise ConfigError("eval: missing checkpoint=<run dir | model_<it>.pt | untrained:<task>>")
     if opts["suite"] in IMITATION_SUITES:  # also pi_lj0 (waypoint) and several checkpoints (flip_table)
         return _run_imitation(opts, overrides)
+    if opts["suite"] == "hop_sweep":  # a folder of hop runs, one per apex: docs/guided_tasks.md
+        from umv_lab.eval.hop_sweep import run_hop_sweep
+
+        return run_hop_sweep(opts, overrides)
     if opts["suite"] == "wheelie":  # steerable_wheelie (twist), autonomous_wheelie (waypoint): docs/wheelie_tasks.md
         return _run_wheelie(opts, overrides)
     formulation = _formulation_of(opts["checkpoint"])
