@@ -1,12 +1,12 @@
 #!/usr/bin/env bash
 # Repack the staged wheels (.dw*/part.*, from ../shared/device/stage-wheels.sh) as one unpacked site tree,
 # xz-compressed (warp's examples and tests left out), split into folders .ds0, .ds1, ... that each fit one
-# device call beside the working tree: 3 calls instead of 5, and no pip run on the device.
-# Usage: scripts/stage_device_site.sh [chunk MB, default 48]
+# device call beside the working tree: 4 calls instead of 5, and no pip run on the device.
+# Usage: scripts/stage_device_site.sh [chunk MB, default 36: the working tree (~25 MB with checkpoints) rides along]
 # Device calls: .ds0 .. .ds(n-2): carry [".dsK"], `mkdir -p /tmp/dw && cp .dsK/* /tmp/dw/`;
 # the last: carry [".dsN"], `bash .dsN/device-install.sh && export PYTHONPATH=/tmp/site:$PWD && ...`.
 set -euo pipefail
-chunk_mb=${1:-48}
+chunk_mb=${1:-36}
 work=$(mktemp -d); trap 'rm -rf "$work"' EXIT
 cat .dw*/part.* | tar x -C "$work"
 mkdir "$work/site"

@@ -66,7 +66,7 @@ env:
   rewards:                      # Table S6; weights multiply value * dt (Isaac Lab convention)
     # (A) task
     guideline_tracking: {func: guideline_progress, weight: 200.0, params: {command: guide, max_speed: 0.6}}  # (d_{t-1} - d_t) / dt, capped at the v_c range's top
-    keyframe_orientation: {func: keyframe_orientation_exp, weight: 150.0, params: {command: guide}}   # exp(-2 arccos|q_t . q_i|)
+    keyframe_orientation: {func: keyframe_orientation_progress, weight: 150.0, params: {command: guide}}  # S6's "or" form -(theta_t - theta_{t-1}), as a rate: the kernel form paid standing at the cusp
     drive_speed:      {func: guided_lin_vel_x_exp, weight: 3.0, params: {twist: twist, command: guide}}  # not in S6: v_c outside the guideline
     # (B) style
     flat_orientation: {func: flat_orientation_l1, weight: -1.0, params: {axis: 1}}                    # "|g_x|", read as roll |g_y| (description)
