@@ -238,34 +238,23 @@ class FlipTableResult:
 
     def plot(self, path: str | Path) -> Path:
         """Fig. S2 (F, G, H) layout as a PNG: the measured curves, the paper's stated points as open markers."""
-        import matplotlib
-
-        matplotlib.use("Agg")
-        import matplotlib.pyplot as plt
+        from umv_lab.eval import success_plot as sp
 
         panels = (("training", "F: training table height [cm]"), ("offset", "G: table offset [cm]"))
         panels += (("height", "H: table height [cm]"),)
-        fig, axes = plt.subplots(1, 3, figsize=(13, 3.8), sharey=True)
+        fig, axes = sp.pyplot().subplots(1, 3, figsize=(13, 3.8), sharey=True)
         for ax, (kind, label) in zip(axes, panels):
             r = self.rate(kind)
             if r:
-                ax.plot([100 * v for v, _ in r], [100 * s for _, s in r], marker="o", label="measured")
-            stated = PAPER_STATED[kind]
-            ax.plot([100 * v for v, _ in stated], [100 * s for _, s in stated], ls="none", marker="D", mfc="none",
-                    ms=8, color="k", label="paper (S4 text)")  # fmt: skip
-            ax.set_xlabel(label)
-            ax.grid(alpha=0.3)
-            ax.legend(fontsize=7)
+                sp.plot_rates(ax, r, "measured")
+            sp.plot_stated(ax, PAPER_STATED[kind], "paper (S4 text)", color="k")
+            sp.style_axes(ax, label)
             if not r:
                 ax.set_title("not measured", fontsize=8)
         axes[0].set_ylabel("success rate [%]")
         axes[0].set_ylim(-5, 105)
         fig.suptitle(f"flip on a table ({self.repeats} episodes per point, {100 * self.trained_height:.0f} cm policy)")
-        fig.tight_layout()
-        path = Path(path)
-        fig.savefig(path, dpi=120)
-        plt.close(fig)
-        return path
+        return sp.save(fig, path)
 
 
 def sweep_points(

@@ -53,35 +53,17 @@ class SweepResult:
 
     def plot(self, path: str | Path) -> Path:
         """Success rate [%] against the apex [cm], with the paper's stated figures as open markers."""
-        import matplotlib
+        from umv_lab.eval import success_plot as sp
 
-        matplotlib.use("Agg")
-        import matplotlib.pyplot as plt
-
-        fig, ax = plt.subplots(figsize=(5, 3.6))
-        apex, success = [100 * p.apex for p in self.points], [100 * p.success for p in self.points]
-        ax.plot(apex, success, marker="o", label="umv_lab")
-        ax.plot(
-            [100 * a for a, _ in PAPER_STATED],
-            [100 * s for _, s in PAPER_STATED],
-            ls="none",
-            marker="D",
-            mfc="none",
-            ms=8,
-            label="paper (S4 text)",
-        )
-        ax.set_xlabel("hop height (guideline apex) [cm]")
+        fig, ax = sp.pyplot().subplots(figsize=(5, 3.6))
+        sp.plot_rates(ax, [(p.apex, p.success) for p in self.points], "umv_lab")
+        sp.plot_stated(ax, PAPER_STATED, "paper (S4 text)")
+        sp.style_axes(ax, "hop height (guideline apex) [cm]")
         ax.set_ylabel("success rate [%]")
         ax.set_ylim(-5, 105)
-        ax.grid(alpha=0.3)
-        ax.legend(fontsize=8)
         episodes = sorted({p.summary["episodes"] for p in self.points})
         ax.set_title(f"hop-height sweep ({'/'.join(map(str, episodes))} episodes per point)")
-        fig.tight_layout()
-        path = Path(path)
-        fig.savefig(path, dpi=120)
-        plt.close(fig)
-        return path
+        return sp.save(fig, path)
 
 
 def apex_of(cfg: dict[str, Any]) -> float:

@@ -88,40 +88,21 @@ class AblationResult:
     def plot(self, path: str | Path) -> Path:
         """Write the success curves (Fig. S2 A, B layout) as a PNG, with the paper's stated figures
         (:data:`PAPER_STATED`) as open markers of the same colour."""
-        import matplotlib
+        from umv_lab.eval import success_plot as sp
 
-        matplotlib.use("Agg")
-        import matplotlib.pyplot as plt
-
-        fig, axes = plt.subplots(1, 2, figsize=(10, 3.8), sharey=True)
+        fig, axes = sp.pyplot().subplots(1, 2, figsize=(10, 3.8), sharey=True)
         for ax, group, label in ((axes[0], HEIGHT_VARIANTS, "table height [cm]"), (axes[1], ("JumpGap",), "gap [cm]")):
             for name in group:
                 r = self.rate(name)
                 if r:
-                    (line,) = ax.plot([100 * v for v, _ in r], [100 * s for _, s in r], marker="o", label=name)
-                    stated = PAPER_STATED[name]
-                    ax.plot(
-                        [100 * v for v, _ in stated],
-                        [100 * s for _, s in stated],
-                        ls="none",
-                        marker="D",
-                        mfc="none",
-                        ms=8,
-                        color=line.get_color(),
-                        label=f"{name}, paper (S4 text)",
-                    )
-            ax.set_xlabel(label)
-            ax.grid(alpha=0.3)
-            ax.legend(fontsize=7)
+                    line = sp.plot_rates(ax, r, name)
+                    sp.plot_stated(ax, PAPER_STATED[name], f"{name}, paper (S4 text)", color=line.get_color())
+            sp.style_axes(ax, label)
         axes[0].set_ylabel("success rate [%]")
         axes[0].set_ylim(-5, 105)
         axes[1].set_title(f"two {100 * GAP_TABLE_HEIGHT:.0f} cm tables")
         fig.suptitle(f"jump ablation ({self.repeats} episodes per point)")
-        fig.tight_layout()
-        path = Path(path)
-        fig.savefig(path, dpi=120)
-        plt.close(fig)
-        return path
+        return sp.save(fig, path)
 
 
 def grid(
