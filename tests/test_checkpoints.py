@@ -130,4 +130,27 @@ def test_a_training_started_in_the_background_still_saves_a_checkpoint_when_inte
     saved = {int(p.stem.split("_")[1]): p for p in tmp_path.glob("drive/*/model_*.pt")}
     it = max(saved)
     assert it >= 2 and f"saved model_{it}.pt" in out
+    assert "stopping after this iteration" in out  # one process: the stop waited for the iteration's end
     assert load_checkpoint(saved[it])["iter"] == it
+
+
+def test_a_deferred_stop_waits_for_its_check_and_a_second_signal_stops_at_once():
+    """The GPU chunks' stop: the first SIGINT only records the request (raised where the logger checks it, between
+    iterations); a second one raises at once."""
+    import os
+    import signal
+    import time
+
+    from umv_lab.rl.train import stops_as_keyboard_interrupt
+
+    before = signal.getsignal(signal.SIGINT)
+    with stops_as_keyboard_interrupt(deferred=True) as stop:
+        os.kill(os.getpid(), signal.SIGINT)
+        time.sleep(0.05)
+        assert stop.signal == "SIGINT"  # recorded, nothing raised yet
+        with pytest.raises(KeyboardInterrupt):
+            stop.check()
+        with pytest.raises(KeyboardInterrupt):
+            os.kill(os.getpid(), signal.SIGINT)
+            time.sleep(0.5)
+    assert signal.getsignal(signal.SIGINT) is before  # the previous handler is back

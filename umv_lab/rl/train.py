@@ -30,22 +30,42 @@ class StopTraining(Exception):  # noqa: N818 (a request, not an error)
     and returns normally."""
 
 
+class StopRequest:
+    """The signal (its name) that asked a run to stop, or ``None``; :meth:`check` raises ``KeyboardInterrupt``
+    for it. The logger checks after each logged iteration (``umv_lab.rl.logger``)."""
+
+    def __init__(self) -> None:
+        self.signal: str | None = None
+
+    def check(self) -> None:
+        if self.signal is not None:
+            raise KeyboardInterrupt(self.signal)
+
+
 @contextlib.contextmanager
-def stops_as_keyboard_interrupt() -> Iterator[None]:
+def stops_as_keyboard_interrupt(deferred: bool = False) -> Iterator[StopRequest]:
     """SIGINT and SIGTERM raise KeyboardInterrupt inside the block, so the interrupt checkpoint is written
     however a run is stopped: Ctrl-C, ``timeout``, ``kill``, or a job scheduler. A process started in the
     background by a non-interactive shell inherits SIGINT *ignored*, which would otherwise lose the
-    iterations since the last periodic checkpoint. Outside the main thread nothing changes."""
+    iterations since the last periodic checkpoint. ``deferred``: the first signal only sets the yielded
+    :class:`StopRequest` (raised where it is checked: between iterations, outside any CUDA-graph capture or
+    replay); a second one raises at once. Outside the main thread nothing changes."""
+    request = StopRequest()
     if threading.current_thread() is not threading.main_thread():
-        yield
+        yield request
         return
 
     def interrupt(signum: int, frame: object) -> None:
-        raise KeyboardInterrupt(signal.Signals(signum).name)
+        name = signal.Signals(signum).name
+        if deferred and request.signal is None:
+            request.signal = name
+            print(f"\n[umv_lab] {name}: stopping after this iteration (again to stop at once)", flush=True)
+            return
+        raise KeyboardInterrupt(name)
 
     saved = {sig: signal.signal(sig, interrupt) for sig in (signal.SIGINT, signal.SIGTERM)}
     try:
-        yield
+        yield request
     finally:
         for sig, handler in saved.items():
             signal.signal(sig, handler)
@@ -139,7 +159,10 @@ def _train(cfg: dict[str, Any], info: DistInfo, device: str, on_iteration: Itera
             print(f"[umv_lab] nothing to do: {start} of {cfg['agent']['max_iterations']} iterations done", flush=True)
         return run_dir
     try:
-        with stops_as_keyboard_interrupt():
+        # one process: the stop waits for the iteration's end (the logger checks it); under torchrun every rank
+        # must leave the same iteration, and only rank 0 logs, so each raises at once
+        with stops_as_keyboard_interrupt(deferred=not info.is_distributed) as stop:
+            runner.logger.stop_request = stop
             runner.learn(remaining, init_at_random_ep_len=start == 0)
     except StopTraining as stop:
         it = runner.current_learning_iteration
