@@ -18,9 +18,9 @@ def pyplot() -> Any:
     return plt
 
 
-def plot_rates(ax: Any, points: Sequence[tuple[float, float]], label: str, scale: float = 100.0) -> Any:
+def plot_rates(ax: Any, points: Sequence[tuple[float, float]], label: str) -> Any:
     """``(value [m], rate)`` points as a line in cm and %; returns the line (for its colour)."""
-    (line,) = ax.plot([scale * v for v, _ in points], [100 * s for _, s in points], marker="o", label=label)
+    (line,) = ax.plot([100 * v for v, _ in points], [100 * s for _, s in points], marker="o", label=label)
     return line
 
 

@@ -7,8 +7,7 @@ the iteration is logged; the logged values are the same.
 
 ``on_iteration(it, scalars, logger)``, when set, is called after each logged iteration with the scalars
 written for it (tag -> float) and the logger itself (``tot_time``: seconds of collection and update so far,
-``tot_timesteps``: env-steps so far): the hook of ``umv bench train`` (time to a skill). ``stop_request``, when
-set, is checked after it: a signal that asked the run to stop ends it there (``umv_lab.rl.train``).
+``tot_timesteps``: env-steps so far): the hook of ``umv bench train`` (time to a skill).
 """
 
 from __future__ import annotations
@@ -29,7 +28,6 @@ class DeferredEpisodeLogger(Logger):
         super().__init__(*args, **kwargs)
         self._pending: list[tuple[torch.Tensor, torch.Tensor, torch.Tensor]] = []
         self.on_iteration: IterationHook | None = None
-        self.stop_request: Any = None  # umv_lab.rl.train.StopRequest: checked after each logged iteration
         self._written: dict[str, Any] = {}
 
     def init_logging_writer(self) -> None:
@@ -78,5 +76,3 @@ class DeferredEpisodeLogger(Logger):
         super().log(it, *args, **kwargs)
         if self.on_iteration is not None:
             self.on_iteration(it, {k: float(v) for k, v in self._written.items()}, self)
-        if self.stop_request is not None:
-            self.stop_request.check()

@@ -32,7 +32,7 @@ class StopTraining(Exception):  # noqa: N818 (a request, not an error)
 
 class StopRequest:
     """The signal (its name) that asked a run to stop, or ``None``; :meth:`check` raises ``KeyboardInterrupt``
-    for it. The logger checks after each logged iteration (``umv_lab.rl.logger``)."""
+    for it. :meth:`after` wraps an ``on_iteration`` hook so that the check runs after each logged iteration."""
 
     def __init__(self) -> None:
         self.signal: str | None = None
@@ -40,6 +40,14 @@ class StopRequest:
     def check(self) -> None:
         if self.signal is not None:
             raise KeyboardInterrupt(self.signal)
+
+    def after(self, hook: IterationHook | None) -> IterationHook:
+        def on_iteration(it: int, scalars: dict[str, float], logger: Any) -> None:
+            if hook is not None:
+                hook(it, scalars, logger)
+            self.check()
+
+        return on_iteration
 
 
 @contextlib.contextmanager
@@ -142,7 +150,6 @@ def _train(cfg: dict[str, Any], info: DistInfo, device: str, on_iteration: Itera
         (run_dir / "config.yaml").write_text(saved_cfg)
         print(f"[umv_lab] run directory: {run_dir}", flush=True)
     runner = make_runner(env, cfg, run_dir if info.is_main else None)
-    runner.logger.on_iteration = on_iteration
     start = 0
     if found:
         latest, loaded = load_latest_readable(found, map_location=str(env.device))
@@ -159,10 +166,10 @@ def _train(cfg: dict[str, Any], info: DistInfo, device: str, on_iteration: Itera
             print(f"[umv_lab] nothing to do: {start} of {cfg['agent']['max_iterations']} iterations done", flush=True)
         return run_dir
     try:
-        # one process: the stop waits for the iteration's end (the logger checks it); under torchrun every rank
-        # must leave the same iteration, and only rank 0 logs, so each raises at once
+        # one process: the stop waits for the iteration's end (checked after the iteration hook); under torchrun
+        # every rank must leave the same iteration, and only rank 0 logs, so each raises at once
         with stops_as_keyboard_interrupt(deferred=not info.is_distributed) as stop:
-            runner.logger.stop_request = stop
+            runner.logger.on_iteration = stop.after(on_iteration)
             runner.learn(remaining, init_at_random_ep_len=start == 0)
     except StopTraining as stop:
         it = runner.current_learning_iteration
