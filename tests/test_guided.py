@@ -218,6 +218,30 @@ def test_progress_does_not_jump_across_a_cusp():
     assert float(cmd.lag()[0]) == pytest.approx(0.0, abs=1e-6)
 
 
+def test_progress_only_advances_when_moving_the_guidelines_way():
+    """A bike that swings wide on the turn's first arc and crosses the reverse leg going forward (the way a CPU
+    policy gamed the window) gains no progress past the cusp; reversing down the same leg does."""
+    env = _fake_env(1)
+    turn = three_point_turn_guideline()
+    cmd = GuidelineCommand(env, turn, trigger_s=(0.0, 0.0), window=0.6)
+    cmd.update(0.02)
+    s_cusp = float(turn.s_of_g(torch.tensor([1.0])))
+
+    def walk(s_from: float, s_to: float, steps: int = 20) -> None:
+        for s in torch.linspace(s_from, s_to, steps):
+            env.robot.root_pos[:] = cmd.anchor.to_world(turn.point(s.reshape(1)))
+            cmd.update(0.02)
+
+    walk(0.0, s_cusp - 0.3)
+    before = float(cmd.progress[0])
+    assert before == pytest.approx(s_cusp - 0.3, abs=0.05)
+    walk(s_cusp + 0.25, s_cusp + 0.05)  # through the reverse leg's points, against its direction
+    assert float(cmd.progress[0]) <= s_cusp + 0.05
+    walk(s_cusp - 0.3, s_cusp)  # back on the first leg, up to the cusp
+    walk(s_cusp, s_cusp + 0.4)  # and down the reverse leg the guideline's way
+    assert float(cmd.progress[0]) == pytest.approx(s_cusp + 0.4, abs=0.05)
+
+
 @pytest.mark.parametrize("task, suite", [("hop", "hop"), ("three_point_turn", "turn")])
 def test_guided_eval_runs_on_an_untrained_policy(task, suite, tmp_path, capsys):
     from umv_lab.eval.cli import run_eval

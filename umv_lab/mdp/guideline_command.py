@@ -3,7 +3,8 @@
 Each episode: the robot drives (the twist command of the task), the stunt trigger ``c_stunt`` fires after a random
 time, the guideline is anchored at the bike's pose then (:class:`~umv_lab.mdp.guideline.Anchor`), and the bike's
 root tracks it: ``progress`` is the arc length of the nearest guideline point in a window ahead of the previous
-progress (it never decreases), ``p_goal`` the guideline point ``lookahead`` [m] ahead of it. The guideline is
+progress, taken only while the bike moves along the guideline's direction there (it never decreases), ``p_goal``
+the guideline point ``lookahead`` [m] ahead of it. The guideline is
 complete when the progress reaches its end; ``c_stunt`` is 1 from the trigger until then.
 """
 
@@ -27,7 +28,10 @@ class GuidelineCommand:
     ``trigger_s``: U[lo, hi] seconds after a reset at which the trigger fires. ``window`` [m]: how far ahead of
     the progress the nearest point is searched. ``min_speed`` [m/s]: the pace below which the progress falls behind
     its schedule (``lag``, read by the deviation termination). ``completion_tol`` [m]: completion this close to the
-    end. Metrics of each finished episode (``Metrics/<command>/...``): ``success`` (the guideline was completed),
+    end. The progress only advances on an update where the bike's displacement since the last update points along
+    the guideline at the new progress (positive dot product with its direction of travel): a bike that crosses a
+    later leg going the other way (a wide first arc of the three-point turn runs through the reverse leg) gains
+    nothing (``docs/guided_tasks.md``). Metrics of each finished episode (``Metrics/<command>/...``): ``success`` (the guideline was completed),
     ``progress`` (fraction of its length reached), ``triggered``.
     """
 
@@ -58,6 +62,7 @@ class GuidelineCommand:
         self.p_goal = torch.zeros(n, 3, device=dev)  # world
         self.goal_distance = torch.zeros(n, device=dev)  # |x - p_goal| at the last update
         self.key_error = torch.zeros(n, device=dev)  # orientation error [rad] at the last update
+        self._last_local = torch.zeros(n, 3, device=dev)  # the bike in the anchor frame at the last update
         self._steps = torch.zeros(n, dtype=torch.long, device=dev)
         self._stats = LastEpisodeStat(["success", "progress", "triggered"], n, dev)
         self.reset(torch.ones(n, dtype=torch.bool, device=dev))
@@ -109,12 +114,16 @@ class GuidelineCommand:
         self.active |= fire
         self.elapsed += dt * (self.active & ~fire).float()
         s, _ = self.nearest()
-        self.progress.copy_(torch.where(self.active, torch.maximum(self.progress, s), self.progress))
+        moved = self.local_position() - self._last_local
+        along = (moved * self.guideline.direction(s)).sum(1) > 0.0
+        advance = self.active & along
+        self.progress.copy_(torch.where(advance, torch.maximum(self.progress, s), self.progress))
         complete = self.active & (self.progress >= self.guideline.length - self.completion_tol)
         self.done |= complete
         self.active &= ~complete
         self.command.copy_(self.active.float().unsqueeze(1))
         self._refresh_goal()
+        self._last_local.copy_(self.local_position())
         self._steps += 1
 
     def reset(self, env_mask: torch.Tensor) -> dict[str, torch.Tensor]:
@@ -132,6 +141,7 @@ class GuidelineCommand:
         self.anchor.set(env_mask, pos, yaw)
         self.command.masked_fill_(env_mask.unsqueeze(1), 0.0)
         self._refresh_goal()
+        self._last_local.copy_(self.local_position())
         return self._stats.means()
 
     def fire(self, env_mask: torch.Tensor) -> None:
