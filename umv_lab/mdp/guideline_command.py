@@ -31,8 +31,8 @@ class GuidelineCommand:
     end. The progress only advances on an update where the bike's displacement since the last update points along
     the guideline at the new progress (positive dot product with its direction of travel): a bike that crosses a
     later leg going the other way (a wide first arc of the three-point turn runs through the reverse leg) gains
-    nothing (``docs/guided_tasks.md``). Metrics of each finished episode (``Metrics/<command>/...``): ``success`` (the guideline was completed),
-    ``progress`` (fraction of its length reached), ``triggered``.
+    nothing (``docs/guided_tasks.md``). Metrics of each finished episode (``Metrics/<command>/...``): ``success``
+    (the guideline was completed), ``progress`` (fraction of its length reached), ``triggered``.
     """
 
     def __init__(
