@@ -114,8 +114,8 @@ class GuidelineCommand:
         self.active |= fire
         self.elapsed += dt * (self.active & ~fire).float()
         s, _ = self.nearest()
-        moved = self.local_position() - self._last_local
-        along = (moved * self.guideline.direction(s)).sum(1) > 0.0
+        local = self.local_position()  # the anchor does not change again in this update
+        along = ((local - self._last_local) * self.guideline.direction(s)).sum(1) > 0.0
         advance = self.active & along
         self.progress.copy_(torch.where(advance, torch.maximum(self.progress, s), self.progress))
         complete = self.active & (self.progress >= self.guideline.length - self.completion_tol)
@@ -123,7 +123,7 @@ class GuidelineCommand:
         self.active &= ~complete
         self.command.copy_(self.active.float().unsqueeze(1))
         self._refresh_goal()
-        self._last_local.copy_(self.local_position())
+        self._last_local.copy_(local)
         self._steps += 1
 
     def reset(self, env_mask: torch.Tensor) -> dict[str, torch.Tensor]:

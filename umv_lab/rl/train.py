@@ -168,8 +168,8 @@ def _train(cfg: dict[str, Any], info: DistInfo, device: str, on_iteration: Itera
     try:
         # one process: the stop waits for the iteration's end (checked after the iteration hook); under torchrun
         # every rank must leave the same iteration, and only rank 0 logs, so each raises at once
-        with stops_as_keyboard_interrupt(deferred=not info.is_distributed) as stop:
-            runner.logger.on_iteration = stop.after(on_iteration)
+        with stops_as_keyboard_interrupt(deferred=not info.is_distributed) as request:
+            runner.logger.on_iteration = request.after(on_iteration)
             runner.learn(remaining, init_at_random_ep_len=start == 0)
     except StopTraining as stop:
         it = runner.current_learning_iteration
