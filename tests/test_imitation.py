@@ -83,6 +83,24 @@ def test_phase_clock_rises_to_one_and_counts_completed_references(flip_env):
     state.absolute_ratio = None
 
 
+def test_success_counts_the_finished_episodes_start_not_the_next_draw(flip_env):
+    env, state = flip_env, imitation_state(flip_env)
+    cmd = env.command_manager.term("phase")
+    state.absolute_ratio = 0.0  # episodes along the reference: completing them is no success
+    env.reset()
+    state.elapsed.fill_(state.duration)
+    cmd.update(env.step_dt)
+    state.absolute_ratio = 1.0  # RSI draws the next episodes at the start before the command counts the last ones
+    env.reset()
+    assert cmd.metric("success").eq(0.0).all() and cmd.metric("absolute").eq(0.0).all()
+    state.elapsed.fill_(state.duration)
+    cmd.update(env.step_dt)
+    state.absolute_ratio = 0.0
+    env.reset()
+    assert cmd.metric("success").eq(1.0).all()
+    state.absolute_ratio = None
+
+
 def _place(env, phase: torch.Tensor, shift: torch.Tensor, tilt: torch.Tensor, dq_h: torch.Tensor) -> None:
     """Robots exactly on the reference at ``phase`` (its current-phase convention), moved by ``shift`` [m] along
     y, tilted by ``tilt`` [rad] of roll and with q_h off by ``dq_h``."""

@@ -135,6 +135,9 @@ class ReferencePhase:
         n, dev = env.num_envs, env.device
         self.command = torch.zeros(n, 1, device=dev)
         self.reached = torch.zeros(n, device=dev)  # highest phase of the running episode
+        # whether the running episode began at the reference's start: RSI (a reset event, run before the commands'
+        # reset) has already overwritten ``state.absolute`` with the next episode's draw when :meth:`reset` counts
+        self.began_at_start = torch.zeros(n, dtype=torch.bool, device=dev)
         self._steps = torch.zeros(n, dtype=torch.long, device=dev)
         self._stats = LastEpisodeStat(["success", "phase", "absolute"], n, dev)
         self.reset(torch.ones(n, dtype=torch.bool, device=dev))
@@ -156,8 +159,9 @@ class ReferencePhase:
     def reset(self, env_mask: torch.Tensor) -> dict[str, torch.Tensor]:
         state = self.state
         finished = env_mask & (self._steps > 0)
-        success = state.absolute & (self.reached >= 1.0)
-        self._stats.record(finished, {"success": success, "phase": self.reached, "absolute": state.absolute})
+        success = self.began_at_start & (self.reached >= 1.0)
+        self._stats.record(finished, {"success": success, "phase": self.reached, "absolute": self.began_at_start})
+        self.began_at_start.copy_(torch.where(env_mask, state.absolute, self.began_at_start))
         state.elapsed.masked_fill_(env_mask, 0.0)
         self._steps.masked_fill_(env_mask, 0)
         self.reached.copy_(torch.where(env_mask, state.start_phase, self.reached))
