@@ -258,3 +258,12 @@ def test_flip_probe_runs_and_rolling_crouched_is_no_flip(flip_rig):
     assert f["flight"].abs().max() < 1e-6 and f["rotation"].abs().max() < 0.1
     assert not f["flip_landed"].any() and not f["broken"].any()
     assert score.max() < 0.1
+
+
+def test_steering_into_the_fall_holds_the_slow_robot_up_and_steering_away_drops_it():
+    from umv_lab.capability.slow_balance import hold_times
+
+    # +0.6 m/s, neck raised: into the fall (negative gains forwards), none, away from the fall
+    run = hold_times([(0.6, -16.0, -1.0), (0.6, 0.0, 0.0), (0.6, 16.0, 1.0)], neck=2.0, seconds=5.0)
+    into, none, away = run.held_s.tolist()
+    assert into >= 4.95 and none < 2.0 and away < none, run.held_s
