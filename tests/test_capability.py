@@ -267,3 +267,23 @@ def test_steering_into_the_fall_holds_the_slow_robot_up_and_steering_away_drops_
     run = hold_times([(0.6, -16.0, -1.0), (0.6, 0.0, 0.0), (0.6, 16.0, 1.0)], neck=2.0, seconds=5.0)
     into, none, away = run.held_s.tolist()
     assert into >= 4.95 and none < 2.0 and away < none, run.held_s
+
+
+def test_an_open_loop_flip_rollout_becomes_a_reference_whose_origin_velocity_matches_its_path(tmp_path):
+    from umv_lab.capability.flip import FlipRig, _ranges
+    from umv_lab.capability.flip_reference import record_flip
+    from umv_lab.motion.from_episode import root_com_offset
+    from umv_lab.motion.keyframes import rotation_matrices
+    from umv_lab.motion.reference import ReferenceMotion
+
+    rig = FlipRig(2)
+    motion = ReferenceMotion.load(record_flip(rig, torch.zeros(len(_ranges(2.0))), speed=2.0).save(tmp_path / "f.npz"))
+    assert motion.num_frames >= 100 and motion.dt == pytest.approx(rig.sim.step_dt)
+    np.testing.assert_allclose(motion.base_lin_vel[0], [2.0, 0.0, 0.0], atol=1e-3)
+    # the file holds the root origin's velocity: the path's central differences, not the simulator's COM velocity
+    path = (motion.base_pos[2:] - motion.base_pos[:-2]) / (2.0 * motion.dt)
+    lever = np.einsum("tij,j->ti", rotation_matrices(motion.base_quat.astype(float)), root_com_offset("locked"))
+    com = motion.base_lin_vel + np.cross(motion.base_ang_vel, lever)
+    origin_error = np.linalg.norm(path - motion.base_lin_vel[1:-1], axis=1).mean()
+    com_error = np.linalg.norm(path - com[1:-1], axis=1).mean()
+    assert origin_error < 0.05 and origin_error < com_error / 4.0, (origin_error, com_error)

@@ -18,7 +18,7 @@ With ``table=<h>`` the robot starts on a table ``h`` high whose edge it reaches 
 the table onto the ground below).
 
 ``python -m umv_lab.capability.flip [population=128] [iterations=15] [speed=0] [table=0] [flight=0]
-[out=<file.json>]``
+[out=<file.json>] [reference=<file.npz>]`` (``reference``: the best flip as a reference motion, ``flip_reference.py``)
 """
 
 from __future__ import annotations
@@ -146,12 +146,31 @@ class FlipRig:
             joint_vel[:, sim.robot.joint_index(j)] = speed / umv.wheel_radius
         sim.reset_envs(everyone, pos, quat, root_lin_vel=vel, joint_vel=joint_vel)
 
+    def state(self, world: int) -> dict[str, torch.Tensor]:
+        """World ``world``'s root (origin position, orientation, COM velocity, angular velocity: world frame) and
+        joint positions and velocities (``sim.robot.joint_names``), copied."""
+        r = self.sim.robot
+        return {
+            "pos": r.root_pos[world].clone(),
+            "quat": r.root_quat[world].clone(),
+            "lin_vel_com": r.root_lin_vel_w[world].clone(),
+            "ang_vel": r.root_ang_vel_w[world].clone(),
+            "joint_pos": r.joint_pos[world].clone(),
+            "joint_vel": r.joint_vel[world].clone(),
+        }
+
     def rollout(
-        self, params: torch.Tensor, speed: float = 0.0, trace: list | None = None, max_flight: float = 0.0
+        self,
+        params: torch.Tensor,
+        speed: float = 0.0,
+        trace: list | None = None,
+        max_flight: float = 0.0,
+        frames: list | None = None,
     ) -> tuple[torch.Tensor, dict[str, torch.Tensor]]:
         """Run profiles ``params (N, dim)`` in [-1, 1]; scores ``(N,)`` and per-world figures (``trace``: world 0's
-        time, rotation, pitch rate, CoM height, phase and contact forces per step are appended to it; ``max_flight``
-        > 0: flight time past it costs 3 per s instead of scoring)."""
+        time, rotation, pitch rate, CoM height, phase and contact forces per step are appended to it; ``frames``:
+        world 0's :meth:`state` at the start and after every step; ``max_flight`` > 0: flight time past it costs 3
+        per s instead of scoring)."""
         sim, r, act, c = self.sim, self.sim.robot, self.sim.actuator, self.sim.contacts
         n, dt = self.num_envs, sim.step_dt
         p = decode(params.to(self.dev), speed)
@@ -176,6 +195,8 @@ class FlipRig:
         touched = torch.zeros(n, dtype=torch.bool, device=self.dev)  # head or bike on the ground after take-off
         pitch = pitch_of(r.root_quat)
         total = zeros.clone()
+        if frames is not None:
+            frames.append(self.state(0))
         for s in range(round(SECONDS / dt)):
             t = (s + 1) * dt
             neck, head, wheel = zeros.clone(), zeros.clone(), p["speed"] / robot_params.UMV.wheel_radius
@@ -217,6 +238,8 @@ class FlipRig:
             f["check_gz"] = torch.where(judge, r.projected_gravity[:, 2], f["check_gz"])
             f["check_rot"] = torch.where(judge, total, f["check_rot"])
             phase = torch.where(judge, 3, phase)
+            if frames is not None:
+                frames.append(self.state(0))
             if trace is not None:
                 row = (t, total[0], r.root_ang_vel_b[0, 1], com_z[0], phase[0], *c.peak[0])
                 trace.append([round(float(v), 3) for v in row])
@@ -224,6 +247,7 @@ class FlipRig:
         f["rotation"] = torch.where(unlanded, total, f["rotation"])
         f["flight"] = torch.where(phase == 1, SECONDS - take_off, f["flight"])
         f["touched"] = touched
+        f["land_at"] = land_at
         f["flip_landed"] = upright & ~touched & ((f["check_rot"] - 2.0 * math.pi).abs() < TURN_TOLERANCE)
         f["apex"] = f["apex"] - f["start_z"]
         f["end_rotation"] = total
@@ -258,6 +282,7 @@ class FlipResult:
     profile: dict[str, float]  # the best profile's physical values
     seconds: float  # wall time of the search
     evaluations: int
+    params: list[float]  # the best profile in the search's [-1, 1] coordinates (``rollout`` replays it exactly)
 
 
 def probe(
@@ -309,6 +334,7 @@ def probe(
         profile={name: round(float(f[name][0]), 3) for name, _, _ in _ranges(speed)},
         seconds=seconds,
         evaluations=rig.num_envs * iterations,
+        params=best.tolist(),
     )
 
 
@@ -321,6 +347,7 @@ OPTIONS = Command(
         Option("table", "float", 0.0, "take off from a table this high [m]; 0: flat ground"),
         Option("flight", "float", 0.0, "longest flight time that scores [s]; 0: no limit"),
         Option("out", help="also write the best flip's figures to this JSON file"),
+        Option("reference", help="also write the best flip as a reference motion (.npz, flat ground only)"),
     ),
     usage="[name=value ...]",
     program="python -m umv_lab.capability.flip",
@@ -341,8 +368,17 @@ def main(argv: list[str]) -> int:
                 f"flip probe: {name} must be >= 0 {unit} (0: {OPTIONS_ZERO[name]}), got {opts[name]}", file=sys.stderr
             )
             return 2
-    result = probe(opts["population"], opts["iterations"], opts["speed"], opts["table"], max_flight=opts["flight"])
+    if opts["reference"] and opts["table"] > 0.0:
+        print("flip probe: reference= needs flat ground (table=0)", file=sys.stderr)
+        return 2
+    rig = FlipRig(opts["population"], table=opts["table"])
+    result = probe(iterations=opts["iterations"], speed=opts["speed"], rig=rig, max_flight=opts["flight"])
     print_json(asdict(result), opts["out"])
+    if opts["reference"]:
+        from umv_lab.capability.flip_reference import record_flip
+
+        motion = record_flip(rig, torch.tensor(result.params), opts["speed"], opts["flight"])
+        print(f"reference: {motion.save(opts['reference'])} ({motion.summary()})")
     return 0
 
 
