@@ -24,6 +24,7 @@ def test_drive_policy_learns_to_stay_up_and_track_speed(tmp_path):
     length = [v for _, v in scalars["Train/mean_episode_length"]]
     tracking = [v for _, v in scalars["Episode_Reward/track_lin_vel"]]
     # 2x, not 3x: a fresh install on 2026-12-17 gave 50.8 -> 118.5 steps (2.3x) at this and the previous commit,
-    # where earlier installs passed 3x; the cause (a dependency resolved differently) is not found yet
+    # where earlier installs passed 3x; not a dependency difference (pip freeze of both installs is the same), the
+    # cause is not found yet
     assert mean(length[-10:]) > 2.0 * mean(length[:10]), (length[:10], length[-10:])
     assert mean(tracking[-10:]) > 3.0 * mean(tracking[:10]), (tracking[:10], tracking[-10:])

@@ -20,8 +20,7 @@ import torch
 
 from umv_lab.capability.flip import CHECK_S, SECONDS, FlipRig
 from umv_lab.errors import ConfigError
-from umv_lab.motion.from_episode import root_com_offset
-from umv_lab.motion.keyframes import rotation_matrices
+from umv_lab.motion.from_episode import origin_velocity
 from umv_lab.motion.reference import ReferenceMotion
 
 
@@ -41,12 +40,11 @@ def reference_from_frames(
         return torch.stack([f[key] for f in frames]).cpu().double().numpy()
 
     quat, omega = stack("quat"), stack("ang_vel")
-    lever = np.einsum("tij,j->ti", rotation_matrices(quat), root_com_offset(version))
     return ReferenceMotion(
         time=np.arange(len(frames)) * dt,
         base_pos=stack("pos"),
         base_quat=quat,
-        base_lin_vel=stack("lin_vel_com") - np.cross(omega, lever),
+        base_lin_vel=origin_velocity(quat, stack("lin_vel_com"), omega, version),
         base_ang_vel=omega,
         joint_names=tuple(joint_names),
         joint_pos=stack("joint_pos"),

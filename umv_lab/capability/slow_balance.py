@@ -20,18 +20,13 @@ from dataclasses import dataclass
 
 import torch
 
+from umv_lab.capability.wheelie import CONTACT_N, R, WheelieRig
 from umv_lab.cli.options import Command, Option
-from umv_lab.robot import params as robot_params
-from umv_lab.sim.config import SimCfg
-from umv_lab.sim.simulation import Simulation
-from umv_lab.utils.math import quat_from_euler_xyz
 
-R = robot_params.UMV.wheel_radius
 START_ROLL = 0.03  # rad
 FALLEN_ROLL = 0.6  # rad
 STEER_CLIP = 0.6  # rad, inside the 0.8 rad stops
 HEAD = -0.14  # rad: the head's setpoint (the drive policy's in a track stand)
-CONTACT_N = 1.0
 OPTIONS = Command(
     "slow balance probe",
     (
@@ -59,39 +54,17 @@ def hold_times(
     cases: list[tuple[float, float, float]], neck: float = 2.0, seconds: float = 6.0, device: str = "cpu"
 ) -> HoldTimes:
     """Run every ``(speed [m/s], k_roll, k_rate)`` of ``cases`` in its own world (module doc)."""
-    n = len(cases)
-    sim = Simulation(SimCfg(num_envs=n, device=device, robot_version="locked", formulation="guided"))
-    dev, r = sim.torch_device, sim.robot
-    speed, k_roll, k_rate = (torch.tensor([c[i] for c in cases], dtype=torch.float, device=dev) for i in range(3))
-    q = torch.zeros(n, len(r.joint_names), device=dev)
-    qd = torch.zeros_like(q)
-    q[:, r.joint_index("q_n")], q[:, r.joint_index("q_h")] = neck, HEAD
-    qd[:, r.joint_index("q_w")] = qd[:, r.joint_index("q_f")] = speed / R
-    pos = torch.zeros(n, 3, device=dev)
-    pos[:, 2] = R
-    zero = torch.zeros(n, device=dev)
-    quat = quat_from_euler_xyz(torch.full((n,), START_ROLL, device=dev), zero, zero)
-    vel = torch.stack((speed, zero, zero), 1)
-    sim.reset_envs(torch.ones(n, dtype=torch.bool, device=dev), pos, quat, vel, joint_pos=q, joint_vel=qd)
-    joints = robot_params.actuated_joints("locked")
-    pos_target = torch.zeros(n, len(joints), device=dev)
-    vel_target = torch.zeros_like(pos_target)
-    pos_target[:, joints.index("q_n")], pos_target[:, joints.index("q_h")] = neck, HEAD
-    vel_target[:, joints.index("q_w")] = speed / R
-    contacts = sim.contacts
-    bodies = [contacts.column(b) for b in ("bike", "head")]
-    alive = torch.ones(n, dtype=torch.bool, device=dev)
-    held = torch.zeros(n, device=dev)
-    for _ in range(round(seconds / sim.step_dt)):
-        roll = torch.asin((-r.projected_gravity[:, 1]).clamp(-1.0, 1.0))
-        steer = (k_roll * roll + k_rate * r.root_ang_vel_b[:, 0]).clamp(-STEER_CLIP, STEER_CLIP)
-        pos_target[:, joints.index("q_s")] = steer
-        sim.set_joint_targets(pos_target, vel_target)
-        sim.step()
-        roll = torch.asin((-r.projected_gravity[:, 1]).clamp(-1.0, 1.0))
-        touched = contacts.peak[:, bodies].amax(1) > CONTACT_N
-        alive &= (roll.abs() < FALLEN_ROLL) & ~touched
-        held += alive.float() * sim.step_dt
+    rig = WheelieRig(len(cases), device, robot_version="locked", formulation="guided")
+    speed, k_roll, k_rate = (torch.tensor([c[i] for c in cases], dtype=torch.float, device=rig.dev) for i in range(3))
+    rig.reset(0.0, START_ROLL, speed, neck, HEAD)  # on both wheels
+    s = rig.state()
+    alive = torch.ones(rig.n, dtype=torch.bool, device=rig.dev)
+    held = torch.zeros(rig.n, device=rig.dev)
+    for _ in range(round(seconds / rig.step_dt)):
+        steer = (k_roll * s["roll"] + k_rate * s["roll_rate"]).clamp(-STEER_CLIP, STEER_CLIP)
+        s = rig.step(q_s=steer, q_n=neck, q_h=HEAD, q_w=speed / R)
+        alive &= (s["roll"].abs() < FALLEN_ROLL) & (s["body"] <= CONTACT_N)
+        held += alive.float() * rig.step_dt
     return HoldTimes(cases, held.cpu())
 
 

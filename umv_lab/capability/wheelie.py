@@ -97,13 +97,16 @@ def gain_index(name: str) -> int:
 
 
 class WheelieRig:
-    """``n`` worlds of the Yoll robot (twist gains) with scripted setpoints and the state a wheelie needs."""
+    """``n`` worlds of the Yoll robot (twist gains) with scripted setpoints and the state a wheelie needs; another
+    ``robot_version`` / ``formulation`` for other scripted probes (``slow_balance.py``: locked, guided)."""
 
-    def __init__(self, n: int, device: str = "cpu", log: bool = False) -> None:
-        cfg = SimCfg(num_envs=n, device=device, robot_version="yoll", formulation="twist")
+    def __init__(
+        self, n: int, device: str = "cpu", log: bool = False, robot_version: str = "yoll", formulation: str = "twist"
+    ) -> None:
+        cfg = SimCfg(num_envs=n, device=device, robot_version=robot_version, formulation=formulation)
         self.sim = Simulation(cfg, log=log)
         self.n, self.dev = n, self.sim.torch_device
-        self.joints = robot_params.actuated_joints("yoll")
+        self.joints = robot_params.actuated_joints(robot_version)
         self.step_dt = self.sim.step_dt
 
     def _col(self, joint: str) -> int:
@@ -131,9 +134,15 @@ class WheelieRig:
         self.sim.reset_envs(torch.ones(n, dtype=torch.bool, device=dev), pos, quat, vel, joint_pos=q, joint_vel=qd)
 
     def state(self) -> dict[str, torch.Tensor]:
-        """Nose-up pitch, roll (right side down positive) and their rates, yaw rate, speeds, joints, contacts."""
+        """Nose-up pitch, roll (right side down positive) and their rates, yaw rate, speeds, joints (q_y only on
+        the Yoll robot), contacts."""
         r, c = self.sim.robot, self.sim.contacts
         g = r.projected_gravity
+        yoll = (
+            {"q_y": r.joint_pos[:, self._col("q_y")], "q_y_vel": r.joint_vel[:, self._col("q_y")]}
+            if "q_y" in r.joint_names
+            else {}
+        )
         return {
             "pitch": torch.asin((-g[:, 0]).clamp(-1.0, 1.0)),
             "roll": torch.asin((-g[:, 1]).clamp(-1.0, 1.0)),
@@ -144,8 +153,7 @@ class WheelieRig:
             "q_w_vel": r.joint_vel[:, self._col("q_w")],
             "q_n": r.joint_pos[:, self._col("q_n")],
             "q_h": r.joint_pos[:, self._col("q_h")],
-            "q_y": r.joint_pos[:, self._col("q_y")],
-            "q_y_vel": r.joint_vel[:, self._col("q_y")],
+            **yoll,
             "front": c.peak[:, c.column("front_wheel")],
             "rear": c.peak[:, c.column("rear_wheel")],
             "body": torch.maximum(c.peak[:, c.column("bike")], c.peak[:, c.column("head")]),

@@ -27,6 +27,13 @@ def root_com_offset(version: str) -> np.ndarray:
     return np.asarray(bike.com_local, float)
 
 
+def origin_velocity(quat: np.ndarray, v_com: np.ndarray, omega: np.ndarray, version: str) -> np.ndarray:
+    """The root origin's world velocity ``(T, 3)`` from the root COM's ``v_com`` (what the simulator holds), the
+    orientation ``quat (T, 4)`` xyzw and the angular velocity ``omega (T, 3)``: ``v_com - omega x (R com_local)``."""
+    lever = np.einsum("tij,j->ti", rotation_matrices(quat), root_com_offset(version))
+    return v_com - np.cross(omega, lever)
+
+
 def episode_end(episode: Episode, slot: int, first: int = 0) -> int:
     """The last frame of the episode of recorded env ``slot`` that runs at frame ``first``: the frame before the next
     ``done`` (the recorder captures after the step, so a done frame already shows the reset state), or the last."""
@@ -75,10 +82,8 @@ def reference_from_episode(
     root = meta["body_names"].index("bike")
     pos = episode["body_pos"][frames, slot, root].astype(np.float64)
     quat = episode["body_quat"][frames, slot, root].astype(np.float64)
-    rot = rotation_matrices(quat)
-    v_com = np.einsum("tij,tj->ti", rot, episode["root_lin_vel_b"][frames, slot].astype(np.float64))
+    v_com = np.einsum("tij,tj->ti", rotation_matrices(quat), episode["root_lin_vel_b"][frames, slot].astype(np.float64))
     omega = episode["root_ang_vel_w"][frames, slot].astype(np.float64)
-    lever = np.einsum("tij,j->ti", rot, root_com_offset(meta.get("robot_version", "locked")))
     names = list(meta["joint_names"])
     q = episode["joint_pos"][frames, slot].astype(np.float64)
     qd = episode["joint_vel"][frames, slot].astype(np.float64)
@@ -93,7 +98,7 @@ def reference_from_episode(
         time=np.arange(end - first + 1) * dt,
         base_pos=pos,
         base_quat=quat,
-        base_lin_vel=v_com - np.cross(omega, lever),
+        base_lin_vel=origin_velocity(quat, v_com, omega, meta.get("robot_version", "locked")),
         base_ang_vel=omega,
         joint_names=tuple(names),
         joint_pos=q,
