@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import json
 import math
 
 import numpy as np
@@ -240,7 +241,28 @@ def test_flip_pitch_rotation_unwraps_across_pi_nose_down_positive():
 def flip_rig():
     from umv_lab.capability.flip import FlipRig
 
-    return FlipRig(4)
+    return FlipRig(4, limits="flip")  # the flip task's state terminations as search limits
+
+
+def test_a_flip_profile_that_overdrives_the_head_sets_off_the_tasks_effort_limit_and_loses_its_cost(flip_rig):
+    from umv_lab.capability.flip import JOINTS, KNOTS, LIMIT_COST, PAST_STOP, encode
+
+    idle = {f"{joint}{k}": 0.0 for joint in ("neck", "head") for k in range(KNOTS)} | {"start": 0.2}
+    idle |= {f"wheel{k}": 2.0 / UMV.wheel_radius for k in range(KNOTS)}
+    # the head commanded 2.5 rad past its lower stop from 0: a PD command of 200 * 5.3 Nm, over 2x its 311 Nm stall
+    slam = idle | {f"head{k}": JOINTS["q_h"].lower - PAST_STOP for k in range(KNOTS)}
+    profiles = torch.stack([encode(idle, 2.0), encode(slam, 2.0), encode(idle, 2.0), encode(slam, 2.0)])
+    score, f = flip_rig.rollout(profiles, 2.0)
+    hit = dict(zip(flip_rig.limits.names, f["violated"].T))
+    assert "ref_position" not in hit, "terms that read the reference are no state limits"
+    assert not f["violated"][0::2].any(), "rolling crouched passes no limit"
+    assert hit["motor_effort"][1::2].all() and not hit["neck_pos_limit"].any(), f["violated"]
+    limits, flip_rig.limits = flip_rig.limits, None
+    try:
+        unlimited, _ = flip_rig.rollout(profiles, 2.0)
+    finally:
+        flip_rig.limits = limits
+    torch.testing.assert_close(score, unlimited - LIMIT_COST * f["violated"].any(1).float())
 
 
 def test_flip_probe_runs_and_rolling_crouched_is_no_flip(flip_rig):
@@ -287,3 +309,23 @@ def test_an_open_loop_flip_rollout_becomes_a_reference_whose_origin_velocity_mat
     origin_error = np.linalg.norm(path - motion.base_lin_vel[1:-1], axis=1).mean()
     com_error = np.linalg.norm(path - com[1:-1], axis=1).mean()
     assert origin_error < 0.05 and origin_error < com_error / 4.0, (origin_error, com_error)
+
+
+def test_the_shipped_flip_reference_is_its_profile_replayed_inside_the_flip_tasks_limits(flip_rig, tmp_path):
+    """``assets/references/flip_open_loop.{json,npz}``: the probe's profile still lands a flip upright with none of the
+    flip task's state terminations set off, and recording it again gives the shipped reference."""
+    from umv_lab.capability.flip_reference import record_flip
+    from umv_lab.config.paths import REPO_ROOT
+    from umv_lab.motion.reference import ReferenceMotion
+
+    folder = REPO_ROOT / "assets" / "references"
+    figures = json.loads((folder / "flip_open_loop.json").read_text())
+    params = torch.tensor(figures["params"])
+    score, f = flip_rig.rollout(params.expand(4, -1).contiguous(), 2.0, max_flight=0.6)
+    assert f["flip_landed"].all() and not f["violated"].any(), f["violated"]
+    assert float(score[0]) == pytest.approx(figures["score"], abs=1e-3)
+    shipped = ReferenceMotion.load(folder / "flip_open_loop.npz")
+    again = ReferenceMotion.load(record_flip(flip_rig, params, 2.0, 0.6).save(tmp_path / "again.npz"))
+    assert again.num_frames == shipped.num_frames
+    np.testing.assert_allclose(again.base_pos, shipped.base_pos, atol=1e-3)
+    np.testing.assert_allclose(again.joint_pos, shipped.joint_pos, atol=1e-3)

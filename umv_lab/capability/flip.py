@@ -14,11 +14,16 @@ wheels, head and bike never on the ground from take-off on, and a full turn (wit
 2 pi). Score: the rotation up to the landing (in units of pi, capped just past a full turn) plus the flight time
 plus 3 for an upright flip landing (with ``flight=<s>``, flight past ``s`` costs instead: a hardware-like flip).
 
+With ``limits=<task>`` a profile that sets off one of that task's terminations on the robot's own state
+(``task_limits.py``: joint ranges, motor effort, joint power, tyre impact, body contact) before the check loses
+:data:`LIMIT_COST`: the probe then searches for a flip that the task's evaluation would let through.
+
 With ``table=<h>`` the robot starts on a table ``h`` high whose edge it reaches 0.6 s after the start (a flip off
 the table onto the ground below).
 
 ``python -m umv_lab.capability.flip [population=128] [iterations=15] [speed=0] [table=0] [flight=0]
-[out=<file.json>] [reference=<file.npz>]`` (``reference``: the best flip as a reference motion, ``flip_reference.py``)
+[limits=<task>] [out=<file.json>] [reference=<file.npz>]`` (``reference``: the best flip as a reference motion,
+``flip_reference.py``)
 """
 
 from __future__ import annotations
@@ -48,6 +53,7 @@ MIN_FLIGHT_S = 0.1  # s: a shorter time without contact is a bounce
 UPRIGHT_GZ = -0.9  # projected gravity z below this: upright
 TURN_TOLERANCE = 0.5  # rad: a landed flip has turned 2 pi within this
 CONTACT_N = 5.0  # N: a body in contact
+LIMIT_COST = 3.0  # score lost by a profile that passes one of the task's limits (``limits=<task>``) before the check
 TABLE_LEAD_S = 0.6  # s: the table's edge is this far ahead at the approach speed
 JOINTS = robot_params.joint_params("locked")
 
@@ -105,10 +111,29 @@ def encode(values: dict[str, float], speed: float = 0.0) -> torch.Tensor:
     return torch.tensor(out).clamp(-1.0, 1.0)
 
 
+def knot_setpoints(p: dict[str, torch.Tensor], t: float) -> tuple[torch.Tensor, torch.Tensor, torch.Tensor]:
+    """Neck and head position [rad] and rear-wheel speed [rad/s] setpoints ``(N,)`` of decoded profiles ``p`` at
+    time ``t`` [s] after the start: rolling at the approach speed with the joints at 0 until ``start``, then knot
+    ``k`` from the end of knot ``k - 1``, the last one held."""
+    neck = head = torch.zeros_like(p["speed"])
+    wheel = p["speed"] / robot_params.UMV.wheel_radius
+    end = p["start"]
+    for k in range(KNOTS):
+        on = t > end
+        neck = torch.where(on, p[f"neck{k}"], neck)
+        head = torch.where(on, p[f"head{k}"], head)
+        wheel = torch.where(on, p[f"wheel{k}"], wheel)
+        end = end + p[f"seconds{k}"]
+    return neck, head, wheel
+
+
 class FlipRig:
     """``num_envs`` worlds of the locked robot (box head, imitation PD gains) for open-loop flips."""
 
-    def __init__(self, num_envs: int, device: str = "cpu", table: float = 0.0, log: bool = False) -> None:
+    def __init__(
+        self, num_envs: int, device: str = "cpu", table: float = 0.0, log: bool = False, limits: str = ""
+    ) -> None:
+        from umv_lab.capability.task_limits import TaskLimits
         from umv_lab.sim.config import SimCfg
         from umv_lab.sim.simulation import Simulation
 
@@ -122,6 +147,7 @@ class FlipRig:
         c = self.sim.contacts
         self._wheels = torch.tensor([c.column("front_wheel"), c.column("rear_wheel")], device=self.dev)
         self._body = torch.tensor([c.column("bike"), c.column("head")], device=self.dev)
+        self.limits = TaskLimits(self.sim, limits) if limits else None  # a task's state terminations, kept inside
 
     def place(self, speed: torch.Tensor) -> None:
         """Every world rolling at ``speed (N,)`` m/s, crouched; on the table (edge ``TABLE_LEAD_S`` ahead) if any."""
@@ -175,9 +201,6 @@ class FlipRig:
         n, dt = self.num_envs, sim.step_dt
         p = decode(params.to(self.dev), speed)
         self.place(p["speed"])
-        ends = [p["start"]]
-        for k in range(KNOTS):
-            ends.append(ends[-1] + p[f"seconds{k}"])
         pos = torch.zeros(n, len(act.joint_names), device=self.dev)
         vel = torch.zeros_like(pos)
         zeros = torch.zeros(n, device=self.dev)
@@ -193,18 +216,14 @@ class FlipRig:
         take_off = torch.zeros(n, device=self.dev)
         upright = torch.zeros(n, dtype=torch.bool, device=self.dev)
         touched = torch.zeros(n, dtype=torch.bool, device=self.dev)  # head or bike on the ground after take-off
+        violated = torch.zeros(n, len(self.limits.names) if self.limits else 0, dtype=torch.bool, device=self.dev)
         pitch = pitch_of(r.root_quat)
         total = zeros.clone()
         if frames is not None:
             frames.append(self.state(0))
         for s in range(round(SECONDS / dt)):
             t = (s + 1) * dt
-            neck, head, wheel = zeros.clone(), zeros.clone(), p["speed"] / robot_params.UMV.wheel_radius
-            for k in range(KNOTS):  # knot k from ends[k]; the last one held
-                on = t > ends[k]
-                neck = torch.where(on, p[f"neck{k}"], neck)
-                head = torch.where(on, p[f"head{k}"], head)
-                wheel = torch.where(on, p[f"wheel{k}"], wheel)
+            neck, head, wheel = knot_setpoints(p, t)
             pos[:, self._col["q_n"]], pos[:, self._col["q_h"]] = neck, head
             vel[:, self._col["q_w"]] = wheel
             sim.set_joint_targets(pos, vel)
@@ -238,6 +257,8 @@ class FlipRig:
             f["check_gz"] = torch.where(judge, r.projected_gravity[:, 2], f["check_gz"])
             f["check_rot"] = torch.where(judge, total, f["check_rot"])
             phase = torch.where(judge, 3, phase)
+            if self.limits is not None:
+                violated |= self.limits() & (phase < 3).unsqueeze(1)  # up to the check
             if frames is not None:
                 frames.append(self.state(0))
             if trace is not None:
@@ -258,6 +279,8 @@ class FlipRig:
             else f["flight"].clamp(max=max_flight) - 3.0 * (f["flight"] - max_flight).clamp(min=0.0)
         )
         score = f["rotation"].clamp(min=-cap, max=cap) / math.pi + air + 3.0 * f["flip_landed"].float()
+        score = score - LIMIT_COST * violated.any(1).float()
+        f["violated"] = violated
         broken = ~torch.isfinite(score) | sim.nonfinite_envs()
         score = torch.where(broken, torch.full_like(score, -10.0), score)
         return score, {**f, **p, "broken": broken}
@@ -279,6 +302,7 @@ class FlipResult:
     check_g_z: float  # projected gravity z 1 s after landing
     landed_upright: bool  # a full turn, upright on both wheels 1 s after landing, head and bike never down
     head_or_bike_touched: bool  # from take-off to the check
+    limits_passed: list[str]  # with ``limits=<task>``: that task's state terminations the flip set off
     profile: dict[str, float]  # the best profile's physical values
     seconds: float  # wall time of the search
     evaluations: int
@@ -331,6 +355,9 @@ def probe(
         check_g_z=float(f["check_gz"][0]),
         landed_upright=bool(f["flip_landed"][0]),
         head_or_bike_touched=bool(f["touched"][0]),
+        limits_passed=[name for name, hit in zip(rig.limits.names, f["violated"][0].tolist()) if hit]
+        if rig.limits
+        else [],
         profile={name: round(float(f[name][0]), 3) for name, _, _ in _ranges(speed)},
         seconds=seconds,
         evaluations=rig.num_envs * iterations,
@@ -346,6 +373,7 @@ OPTIONS = Command(
         Option("speed", "float", 0.0, "approach speed [m/s]; 0: searched over 0.5-4"),
         Option("table", "float", 0.0, "take off from a table this high [m]; 0: flat ground"),
         Option("flight", "float", 0.0, "longest flight time that scores [s]; 0: no limit"),
+        Option("limits", default="", help="a task whose state terminations the flip must not set off (e.g. flip)"),
         Option("out", help="also write the best flip's figures to this JSON file"),
         Option("reference", help="also write the best flip as a reference motion (.npz, flat ground only)"),
     ),
@@ -371,7 +399,11 @@ def main(argv: list[str]) -> int:
     if opts["reference"] and opts["table"] > 0.0:
         print("flip probe: reference= needs flat ground (table=0)", file=sys.stderr)
         return 2
-    rig = FlipRig(opts["population"], table=opts["table"])
+    try:
+        rig = FlipRig(opts["population"], table=opts["table"], limits=opts["limits"])
+    except ConfigError as e:
+        print(f"flip probe: {e}", file=sys.stderr)
+        return 2
     result = probe(iterations=opts["iterations"], speed=opts["speed"], rig=rig, max_flight=opts["flight"])
     print_json(asdict(result), opts["out"])
     if opts["reference"]:
