@@ -244,6 +244,18 @@ def flip_rig():
     return FlipRig(4, limits="flip")  # the flip task's state terminations as search limits
 
 
+def test_flip_starts_take_the_tasks_rsi_start_joints_the_same_for_every_profile():
+    from umv_lab.capability.flip import start_joints
+
+    names = ("q_h", "q_n", "q_s", "q_w", "q_f")
+    q = start_joints("flip", names, num_envs=12, repeats=3)  # flip.yaml: q_n [0.05, 0.2], q_h [-0.2, -0.05]
+    torch.testing.assert_close(q[0, :2], torch.tensor([-0.125, 0.125]))  # start 0: the middle of the ranges
+    assert (q[:, 1] >= 0.05).all() and (q[:, 1] <= 0.2).all() and (q[:, 0] <= -0.05).all() and (q[:, 0] >= -0.2).all()
+    torch.testing.assert_close(q[3:6], q[0:3])  # world w takes start w % repeats
+    assert q[1, 1] != q[2, 1] and (q[:, 3:] == 0.0).all()
+    assert not start_joints("", names, 4).any()
+
+
 def test_a_flip_profile_that_overdrives_the_head_sets_off_the_tasks_effort_limit_and_loses_its_cost(flip_rig):
     from umv_lab.capability.flip import JOINTS, KNOTS, LIMIT_COST, PAST_STOP, encode
 
@@ -265,14 +277,17 @@ def test_a_flip_profile_that_overdrives_the_head_sets_off_the_tasks_effort_limit
     torch.testing.assert_close(score, unlimited - LIMIT_COST * f["violated"].any(1).float())
 
 
-def test_flip_probe_runs_and_rolling_crouched_is_no_flip(flip_rig):
-    """A tiny search gives finite figures; a profile that only keeps rolling crouched never flies, turns or lands."""
+def test_flip_probe_runs_and_rolling_crouched_is_no_flip(flip_rig, monkeypatch):
+    """A tiny search (two profiles, each from two starts) gives finite figures; a profile that only keeps rolling
+    crouched never flies, turns or lands."""
     from umv_lab.capability.flip import KNOTS, encode, probe
 
+    monkeypatch.setattr(flip_rig, "repeats", 2)
     result = probe(population=4, iterations=1, speed=2.0, rig=flip_rig)
+    monkeypatch.undo()
     figures = (result.score, result.rotation_at_landing, result.peak_pitch_rate, result.apex_com_rise)
     assert all(math.isfinite(v) for v in (*figures, result.flight_time, result.peak_electrical_kw))
-    assert result.evaluations == 4 and result.flight_time >= 0.0
+    assert result.evaluations == 2 and result.flight_time >= 0.0 and result.starts_landed in (0.0, 0.5, 1.0)
     assert not result.landed_upright or abs(result.rotation_at_check - 2.0 * math.pi) < 0.5
     idle = {f"wheel{k}": 2.0 / UMV.wheel_radius for k in range(KNOTS)} | {f"neck{k}": 0.0 for k in range(KNOTS)}
     idle |= {f"head{k}": 0.0 for k in range(KNOTS)}

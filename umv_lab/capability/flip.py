@@ -16,14 +16,17 @@ plus 3 for an upright flip landing (with ``flight=<s>``, flight past ``s`` costs
 
 With ``limits=<task>`` a profile that sets off one of that task's terminations on the robot's own state
 (``task_limits.py``: joint ranges, motor effort, joint power, tyre impact, body contact) before the check loses
-:data:`LIMIT_COST`: the probe then searches for a flip that the task's evaluation would let through.
+:data:`LIMIT_COST`. With ``starts=<task>`` the robots start with the joints of that task's RSI start "from scratch"
+(Table S8(C), ``joint_pos_absolute``) instead of at 0, and with ``repeats=M`` each profile rolls out from M such
+starts (the first at the middle of the ranges, the others drawn once, the same for every profile) and scores their
+mean: a flip that holds over the task's start states, not one start's.
 
 With ``table=<h>`` the robot starts on a table ``h`` high whose edge it reaches 0.6 s after the start (a flip off
 the table onto the ground below).
 
 ``python -m umv_lab.capability.flip [population=128] [iterations=15] [speed=0] [table=0] [flight=0]
-[limits=<task>] [out=<file.json>] [reference=<file.npz>]`` (``reference``: the best flip as a reference motion,
-``flip_reference.py``)
+[limits=<task>] [starts=<task>] [repeats=1] [out=<file.json>] [reference=<file.npz>]`` (``reference``: the best
+flip as a reference motion, ``flip_reference.py``)
 """
 
 from __future__ import annotations
@@ -127,11 +130,47 @@ def knot_setpoints(p: dict[str, torch.Tensor], t: float) -> tuple[torch.Tensor, 
     return neck, head, wheel
 
 
+def start_joints(task: str, joint_names: tuple[str, ...], num_envs: int, repeats: int = 1) -> torch.Tensor:
+    """Start joint positions ``(num_envs, J)``: 0, or with a ``task`` the draws of its RSI start "from scratch"
+    (``joint_pos_absolute``): world ``w`` takes start ``w % repeats``, start 0 the middle of every range, the others
+    uniform draws (seeded: the same for every call)."""
+    out = torch.zeros(num_envs, len(joint_names))
+    if not task:
+        return out
+    from umv_lab.config.loader import compose_task
+
+    events = compose_task(task)["env"].get("events") or {}
+    ranges = next(
+        (
+            e["params"].get("joint_pos_absolute") or {}
+            for e in events.values()
+            if e.get("func") == "reference_state_init"
+        ),
+        {},
+    )
+    gen = torch.Generator().manual_seed(0)
+    draws = torch.rand(max(repeats - 1, 0), len(joint_names), generator=gen)
+    u = torch.cat([torch.full((1, len(joint_names)), 0.5), draws])
+    for j, (lo, hi) in ranges.items():
+        k = joint_names.index(j)
+        out[:, k] = (lo + u[:, k] * (hi - lo))[torch.arange(num_envs) % repeats]
+    return out
+
+
 class FlipRig:
-    """``num_envs`` worlds of the locked robot (box head, imitation PD gains) for open-loop flips."""
+    """``num_envs`` worlds of the locked robot (box head, imitation PD gains) for open-loop flips; ``limits``: a task
+    whose state terminations are scored, ``starts``: a task whose RSI start joints the worlds take, ``repeats`` of
+    them per profile (module doc)."""
 
     def __init__(
-        self, num_envs: int, device: str = "cpu", table: float = 0.0, log: bool = False, limits: str = ""
+        self,
+        num_envs: int,
+        device: str = "cpu",
+        table: float = 0.0,
+        log: bool = False,
+        limits: str = "",
+        starts: str = "",
+        repeats: int = 1,
     ) -> None:
         from umv_lab.capability.task_limits import TaskLimits
         from umv_lab.sim.config import SimCfg
@@ -147,7 +186,11 @@ class FlipRig:
         c = self.sim.contacts
         self._wheels = torch.tensor([c.column("front_wheel"), c.column("rear_wheel")], device=self.dev)
         self._body = torch.tensor([c.column("bike"), c.column("head")], device=self.dev)
+        if num_envs % repeats:
+            raise ConfigError(f"flip probe: {num_envs} worlds do not hold {repeats} starts per profile")
+        self.repeats = repeats
         self.limits = TaskLimits(self.sim, limits) if limits else None  # a task's state terminations, kept inside
+        self.start_joints = start_joints(starts, tuple(self.sim.robot.joint_names), num_envs, repeats).to(self.dev)
 
     def place(self, speed: torch.Tensor) -> None:
         """Every world rolling at ``speed (N,)`` m/s, crouched; on the table (edge ``TABLE_LEAD_S`` ahead) if any."""
@@ -170,7 +213,7 @@ class FlipRig:
         joint_vel = torch.zeros(n, len(sim.robot.joint_names), device=self.dev)
         for j in ("q_w", "q_f"):
             joint_vel[:, sim.robot.joint_index(j)] = speed / umv.wheel_radius
-        sim.reset_envs(everyone, pos, quat, root_lin_vel=vel, joint_vel=joint_vel)
+        sim.reset_envs(everyone, pos, quat, root_lin_vel=vel, joint_pos=self.start_joints, joint_vel=joint_vel)
 
     def state(self, world: int) -> dict[str, torch.Tensor]:
         """World ``world``'s root (origin position, orientation, COM velocity, angular velocity: world frame) and
@@ -302,10 +345,11 @@ class FlipResult:
     check_g_z: float  # projected gravity z 1 s after landing
     landed_upright: bool  # a full turn, upright on both wheels 1 s after landing, head and bike never down
     head_or_bike_touched: bool  # from take-off to the check
-    limits_passed: list[str]  # with ``limits=<task>``: that task's state terminations the flip set off
+    limits_passed: list[str]  # with ``limits=<task>``: that task's state terminations the flip set off (start 0)
+    starts_landed: float  # the fraction of the rig's starts from which it landed upright inside the limits
     profile: dict[str, float]  # the best profile's physical values
     seconds: float  # wall time of the search
-    evaluations: int
+    evaluations: int  # profiles rolled out (each from ``repeats`` starts)
     params: list[float]  # the best profile in the search's [-1, 1] coordinates (``rollout`` replays it exactly)
 
 
@@ -318,22 +362,28 @@ def probe(
     rig: FlipRig | None = None,
     max_flight: float = 0.0,
 ) -> FlipResult:
-    """Search open-loop flips (module doc); the best one, rolled out again for its figures."""
+    """Search open-loop flips (module doc); the best one, rolled out again for its figures (those of the rig's
+    start 0). ``population`` profiles per iteration: ``population * rig.repeats`` worlds."""
     from umv_lab.capability.cem import cross_entropy_search
 
     rig = rig or FlipRig(population, table=table)
+    m = rig.repeats
     t0 = time.perf_counter()
 
     def log(it: int, best: torch.Tensor) -> None:
         print(f"  iteration {it}: best score {best.item():.3f} ({time.perf_counter() - t0:.0f} s)", flush=True)
 
+    def mean_score(x: torch.Tensor) -> torch.Tensor:
+        return rig.rollout(x.repeat_interleave(m, 0), speed, max_flight=max_flight)[0].view(-1, m).mean(1)
+
+    profiles = rig.num_envs // m
     res = cross_entropy_search(
-        lambda x: rig.rollout(x, speed, max_flight=max_flight)[0],
+        mean_score,
         designs=1,
         dim=len(_ranges(speed)),
-        population=rig.num_envs,
+        population=profiles,
         iterations=iterations,
-        elites=max(2, rig.num_envs // 16),
+        elites=max(2, profiles // 16),
         init_std=0.7,
         seed=seed,
         device=rig.dev,
@@ -342,6 +392,7 @@ def probe(
     seconds = time.perf_counter() - t0
     best = res.best_params[0]
     score, f = rig.rollout(best.expand(rig.num_envs, -1).contiguous(), speed, max_flight=max_flight)
+    clean = f["flip_landed"][:m] & ~f["violated"][:m].any(1)
     return FlipResult(
         score=float(score[0]),
         rotation_at_landing=float(f["rotation"][0]),
@@ -358,9 +409,10 @@ def probe(
         limits_passed=[name for name, hit in zip(rig.limits.names, f["violated"][0].tolist()) if hit]
         if rig.limits
         else [],
+        starts_landed=float(clean.float().mean()),
         profile={name: round(float(f[name][0]), 3) for name, _, _ in _ranges(speed)},
         seconds=seconds,
-        evaluations=rig.num_envs * iterations,
+        evaluations=profiles * iterations,
         params=best.tolist(),
     )
 
@@ -374,6 +426,8 @@ OPTIONS = Command(
         Option("table", "float", 0.0, "take off from a table this high [m]; 0: flat ground"),
         Option("flight", "float", 0.0, "longest flight time that scores [s]; 0: no limit"),
         Option("limits", default="", help="a task whose state terminations the flip must not set off (e.g. flip)"),
+        Option("starts", default="", help="a task whose RSI start joints the robots take (e.g. flip)"),
+        Option("repeats", "int", 1, "start states per profile (with starts=)", positive=True),
         Option("out", help="also write the best flip's figures to this JSON file"),
         Option("reference", help="also write the best flip as a reference motion (.npz, flat ground only)"),
     ),
@@ -399,8 +453,17 @@ def main(argv: list[str]) -> int:
     if opts["reference"] and opts["table"] > 0.0:
         print("flip probe: reference= needs flat ground (table=0)", file=sys.stderr)
         return 2
+    if opts["repeats"] > 1 and not opts["starts"]:
+        print("flip probe: repeats= needs starts=<task> (without it every start is the same)", file=sys.stderr)
+        return 2
     try:
-        rig = FlipRig(opts["population"], table=opts["table"], limits=opts["limits"])
+        rig = FlipRig(
+            opts["population"] * opts["repeats"],
+            table=opts["table"],
+            limits=opts["limits"],
+            starts=opts["starts"],
+            repeats=opts["repeats"],
+        )
     except ConfigError as e:
         print(f"flip probe: {e}", file=sys.stderr)
         return 2
