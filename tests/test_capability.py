@@ -344,3 +344,24 @@ def test_the_shipped_flip_reference_is_its_profile_replayed_inside_the_flip_task
     assert again.num_frames == shipped.num_frames
     np.testing.assert_allclose(again.base_pos, shipped.base_pos, atol=1e-3)
     np.testing.assert_allclose(again.joint_pos, shipped.joint_pos, atol=1e-3)
+
+
+def test_the_flip_task_replays_the_probes_flip_from_the_references_own_start():
+    """``flip_replay``: the shipped profile's setpoints, as the flip task's actions from the reference's own start
+    (no randomisation, every termination on), pass the flip evaluation: the task's env and action scales are the
+    probe's (a one-step shift of the setpoints' timing still passes; the start joints of Table S8(C) do not)."""
+    from umv_lab.capability.flip_replay import replay
+    from umv_lab.config.paths import REPO_ROOT
+
+    folder = REPO_ROOT / "assets" / "references"
+    opts = {
+        "profile": str(folder / "flip_open_loop.json"),
+        "reference": str(folder / "flip_open_loop.npz"),
+        "num_envs": 2,
+        "randomize": False,
+        "sim.device": "cpu",
+    }
+    own_start = [f"env.events.rsi.params.joint_pos_absolute.{j}=[0.0,0.0]" for j in ("q_n", "q_h", "q_s")]
+    figures = replay(opts, own_start)
+    assert figures["success"] == 1.0 and not figures["terminations"], figures
+    assert figures["peak_pitch_rate"] > 15.0 and figures["peak_action"]["q_n"] > 20.0
