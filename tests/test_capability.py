@@ -10,6 +10,7 @@ import pytest
 import torch
 
 from umv_lab.capability.cem import cross_entropy_search
+from umv_lab.errors import ConfigError
 from umv_lab.robot import params
 from umv_lab.robot.params import UMV
 
@@ -254,6 +255,8 @@ def test_flip_starts_take_the_tasks_rsi_start_joints_the_same_for_every_profile(
     torch.testing.assert_close(q[3:6], q[0:3])  # world w takes start w % repeats
     assert q[1, 1] != q[2, 1] and (q[:, 3:] == 0.0).all()
     assert not start_joints("", names, 4).any()
+    with pytest.raises(ConfigError, match="no RSI start joints"):
+        start_joints("drive", names, 4)
 
 
 def test_a_flip_profile_that_overdrives_the_head_sets_off_the_tasks_effort_limit_and_loses_its_cost(flip_rig):

@@ -140,14 +140,10 @@ def start_joints(task: str, joint_names: tuple[str, ...], num_envs: int, repeats
     from umv_lab.config.loader import compose_task
 
     events = compose_task(task)["env"].get("events") or {}
-    ranges = next(
-        (
-            e["params"].get("joint_pos_absolute") or {}
-            for e in events.values()
-            if e.get("func") == "reference_state_init"
-        ),
-        {},
-    )
+    rsi = [e.get("params") or {} for e in events.values() if e.get("func") == "reference_state_init"]
+    if not rsi or not rsi[0].get("joint_pos_absolute"):
+        raise ConfigError(f"flip probe: task {task} has no RSI start joints (reference_state_init joint_pos_absolute)")
+    ranges = rsi[0]["joint_pos_absolute"]
     gen = torch.Generator().manual_seed(0)
     draws = torch.rand(max(repeats - 1, 0), len(joint_names), generator=gen)
     u = torch.cat([torch.full((1, len(joint_names)), 0.5), draws])
