@@ -35,6 +35,7 @@ import math
 import sys
 import time
 from dataclasses import asdict, dataclass
+from typing import Any
 
 import torch
 
@@ -130,6 +131,12 @@ def knot_setpoints(p: dict[str, torch.Tensor], t: float) -> tuple[torch.Tensor, 
     return neck, head, wheel
 
 
+def rsi_events(cfg: dict[str, Any]) -> dict[str, dict[str, Any]]:
+    """The ``reference_state_init`` events of a composed task configuration, by name."""
+    events = cfg["env"].get("events") or {}
+    return {name: term for name, term in events.items() if term.get("func") == "reference_state_init"}
+
+
 def start_joints(task: str, joint_names: tuple[str, ...], num_envs: int, repeats: int = 1) -> torch.Tensor:
     """Start joint positions ``(num_envs, J)``: 0, or with a ``task`` the draws of its RSI start "from scratch"
     (``joint_pos_absolute``): world ``w`` takes start ``w % repeats``, start 0 the middle of every range, the others
@@ -139,8 +146,7 @@ def start_joints(task: str, joint_names: tuple[str, ...], num_envs: int, repeats
         return out
     from umv_lab.config.loader import compose_task
 
-    events = compose_task(task)["env"].get("events") or {}
-    rsi = [e.get("params") or {} for e in events.values() if e.get("func") == "reference_state_init"]
+    rsi = [term.get("params") or {} for term in rsi_events(compose_task(task)).values()]
     if not rsi or not rsi[0].get("joint_pos_absolute"):
         raise ConfigError(f"flip probe: task {task} has no RSI start joints (reference_state_init joint_pos_absolute)")
     ranges = rsi[0]["joint_pos_absolute"]
@@ -174,6 +180,8 @@ class FlipRig:
 
         if table < 0.0:
             raise ConfigError(f"flip probe: table must be >= 0 m (0: flat ground), got {table}")
+        if num_envs % repeats:
+            raise ConfigError(f"flip probe: {num_envs} worlds do not hold {repeats} starts per profile")
         cfg = SimCfg(num_envs=num_envs, device=device, formulation="imitation", head="box", num_obstacles=1)
         self.sim = Simulation(cfg, log=log)
         self.num_envs, self.table, self.dev = num_envs, table, self.sim.torch_device
@@ -182,8 +190,6 @@ class FlipRig:
         c = self.sim.contacts
         self._wheels = torch.tensor([c.column("front_wheel"), c.column("rear_wheel")], device=self.dev)
         self._body = torch.tensor([c.column("bike"), c.column("head")], device=self.dev)
-        if num_envs % repeats:
-            raise ConfigError(f"flip probe: {num_envs} worlds do not hold {repeats} starts per profile")
         self.repeats = repeats
         self.limits = TaskLimits(self.sim, limits) if limits else None  # a task's state terminations, kept inside
         self.start_joints = start_joints(starts, tuple(self.sim.robot.joint_names), num_envs, repeats).to(self.dev)

@@ -10,8 +10,9 @@ with an action noise of std 1 about a mean near 0). ``randomize=false`` removes 
 the probe's own conditions inside the task.
 
 ``python -m umv_lab.capability.flip_replay profile=<probe.json> reference=<probe.npz> [num_envs=64]
-[randomize=true] [sim.device=cpu] [override ...]`` (the probe: ``python -m umv_lab.capability.flip speed=2
-flight=0.6 out=<probe.json> reference=<probe.npz>``; overrides: the task's, e.g. ``~env.terminations.wheel_impact``)
+[randomize=true] [sim.device=cpu] [override ...]`` (the shipped pair: ``assets/references/flip_open_loop.json`` and
+``.npz``, from ``python -m umv_lab.capability.flip speed=2 flight=0.6 limits=flip out=<probe.json>
+reference=<probe.npz>``; overrides: the task's, e.g. ``~env.terminations.wheel_impact``)
 """
 
 from __future__ import annotations
@@ -23,7 +24,7 @@ from typing import Any
 
 import torch
 
-from umv_lab.capability.flip import decode, knot_setpoints
+from umv_lab.capability.flip import decode, knot_setpoints, rsi_events
 from umv_lab.cli.options import Command, Option
 from umv_lab.errors import ConfigError
 
@@ -65,14 +66,13 @@ class OpenLoopActor:
 
 def nominal(cfg: dict[str, Any]) -> None:
     """Drop every event of ``cfg`` but RSI, and RSI's noise (the start's joints drawn "from scratch" stay)."""
-    events = cfg["env"]["events"]
-    rsi = [name for name, term in events.items() if term.get("func") == "reference_state_init"]
+    rsi = rsi_events(cfg)
     if not rsi:
         raise ConfigError("flip replay: the task has no reference_state_init event")
-    cfg["env"]["events"] = {name: events[name] for name in rsi}
-    for name in rsi:
+    cfg["env"]["events"] = rsi
+    for term in rsi.values():
         for key in RSI_NOISE_KEYS:
-            events[name]["params"].pop(key, None)
+            term["params"].pop(key, None)
 
 
 def replay(opts: dict[str, Any], overrides: list[str]) -> dict[str, Any]:
