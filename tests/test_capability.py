@@ -368,3 +368,16 @@ def test_the_flip_task_replays_the_probes_flip_from_the_references_own_start():
     figures = replay(opts, own_start)
     assert figures["success"] == 1.0 and not figures["terminations"], figures
     assert figures["peak_pitch_rate"] > 15.0 and figures["peak_action"]["q_n"] > 20.0
+
+
+def test_the_flip_tasks_return_grows_from_no_push_to_the_probes_push():
+    """``flip_landscape``: from the reference's own start, the probe's full push completes the reference and earns
+    far more than holding the joints folded, which the task ends by the position deviation at the take-off."""
+    from umv_lab.capability.flip_landscape import OPTIONS, landscape
+
+    opts, overrides = OPTIONS.parse(["gains=0,1", "repeats=1"])
+    held, pushed = landscape(opts, overrides)
+    assert pushed["phase"] == 1.0 and pushed["return"] > 1.5 * held["return"], (held, pushed)
+    assert held["phase"] < 0.5 and "ref_position" in held["ended_by"], held
+    with pytest.raises(ConfigError):
+        landscape({**opts, "gains": "0,x"}, overrides)

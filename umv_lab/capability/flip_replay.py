@@ -45,19 +45,32 @@ RSI_NOISE_KEYS = ("base", "joint_pos_noise", "joint_vel_noise")
 
 
 class OpenLoopActor:
-    """A stand-in for a policy: the probe's setpoints at ``k`` steps after the reset, as the task's actions."""
+    """A stand-in for a policy: the probe's setpoints ``start_s + k dt`` after the reference's start (``k`` steps
+    after the reset), as the task's actions; ``gain (N,)`` scales each env's head and neck setpoints (1: the
+    probe's)."""
 
-    def __init__(self, profile: dict[str, torch.Tensor], joints: tuple[str, ...], scales: torch.Tensor, dt: float):
+    def __init__(
+        self,
+        profile: dict[str, torch.Tensor],
+        joints: tuple[str, ...],
+        scales: torch.Tensor,
+        dt: float,
+        start_s: float = 0.0,
+        gain: torch.Tensor | None = None,
+    ):
         unknown = set(joints) - {"q_n", "q_h", "q_w", "q_s"}
         if unknown:
             raise ConfigError(f"flip replay: the probe sets q_n, q_h, q_w (q_s held at 0), not {sorted(unknown)}")
         self.profile, self.joints, self.scales, self.dt = profile, joints, scales, dt
+        self.start_s, self.gain = start_s, gain
         self.steps = 0
         self.peak = torch.zeros_like(scales)  # the largest |action| per joint
 
     def __call__(self, obs: Any) -> torch.Tensor:
         self.steps += 1
-        neck, head, wheel = knot_setpoints(self.profile, self.steps * self.dt)
+        neck, head, wheel = knot_setpoints(self.profile, self.start_s + self.steps * self.dt)
+        if self.gain is not None:
+            neck, head = neck * self.gain, head * self.gain
         setpoint = {"q_n": neck, "q_h": head, "q_w": wheel, "q_s": torch.zeros_like(neck)}
         action = torch.stack([setpoint[j] for j in self.joints], 1) / self.scales
         self.peak = torch.maximum(self.peak, action.abs().amax(0))
@@ -75,11 +88,11 @@ def nominal(cfg: dict[str, Any]) -> None:
             term["params"].pop(key, None)
 
 
-def replay(opts: dict[str, Any], overrides: list[str]) -> dict[str, Any]:
-    """Run the replay (module doc); the evaluation's summary plus the peak actions."""
+def replay_env(opts: dict[str, Any], overrides: list[str]) -> tuple[Any, dict[str, torch.Tensor], Any, dict]:
+    """The flip task's env on the probe's reference (``opts``: profile, reference, num_envs, randomize,
+    sim.device), the probe's decoded profile (one per env), the task's joint action term and the run config."""
     from umv_lab.config.loader import compose_task
     from umv_lab.envs.factory import build_env
-    from umv_lab.eval.flip import evaluate_imitation
 
     for key in ("profile", "reference"):
         if not Path(opts[key]).is_file():
@@ -97,9 +110,15 @@ def replay(opts: dict[str, Any], overrides: list[str]) -> dict[str, Any]:
     if not opts["randomize"]:
         nominal(cfg)
     env = build_env(cfg, base + overrides)
-    term = env.action_manager.terms[0].func
     params = torch.tensor(figures["params"], device=env.device).expand(env.num_envs, -1)
-    profile = decode(params, float(figures["profile"]["speed"]))
+    return env, decode(params, float(figures["profile"]["speed"])), env.action_manager.terms[0].func, cfg
+
+
+def replay(opts: dict[str, Any], overrides: list[str]) -> dict[str, Any]:
+    """Run the replay (module doc); the evaluation's summary plus the peak actions."""
+    from umv_lab.eval.flip import evaluate_imitation
+
+    env, profile, term, _ = replay_env(opts, overrides)
     actor = OpenLoopActor(profile, term.joints, term.scales, env.step_dt)
     outcome = evaluate_imitation(env, actor, flip=True)
     return {
