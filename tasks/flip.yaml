@@ -18,8 +18,10 @@ env:
 
   actions:
     joints:
-      func: joint_setpoints     # Table S1(D); scales of Table S2(A), imitation column: 1, 15, 0.1, 0.1
-      params: {joints: [q_s, q_w, q_h, q_n]}
+      func: joint_setpoints     # Table S1(D); scales of Table S2(A), imitation column: 1, 15, 0.1, 0.1, but
+      # head and neck at 1.0 rad (a deviation: at 0.1 the push takes ~20-45 action units and no CPU run found it
+      # in 400 iterations; at 1.0 a CPU run flips from iteration ~220: docs/imitation_tasks.md, docs/paper_deviations.md)
+      params: {joints: [q_s, q_w, q_h, q_n], scales: {q_h: 1.0, q_n: 1.0}}
 
   commands:
     phase:                      # Table S1(B) phase clock phi; the reference made at task start from keyframes

@@ -15,7 +15,7 @@ sim:
 env:
   actions:
     joints:
-      params: {joints: [q_s, q_w, q_h, q_n, q_y]}
+      params: {joints: [q_s, q_w, q_h, q_n, q_y], scales: {q_h: 0.1, q_n: 0.1}}   # Table S2 (flip's 1.0 not carried over)
   commands:
     phase:
       params:

@@ -367,7 +367,8 @@ def test_the_flip_task_replays_the_probes_flip_from_the_references_own_start():
     own_start = [f"env.events.rsi.params.joint_pos_absolute.{j}=[0.0,0.0]" for j in ("q_n", "q_h", "q_s")]
     figures = replay(opts, own_start)
     assert figures["success"] == 1.0 and not figures["terminations"], figures
-    assert figures["peak_pitch_rate"] > 15.0 and figures["peak_action"]["q_n"] > 20.0
+    neck_setpoint = figures["peak_action"]["q_n"] * figures["action_scales"]["q_n"]
+    assert figures["peak_pitch_rate"] > 15.0 and neck_setpoint > 2.0, figures
 
 
 def test_the_flip_tasks_return_grows_from_no_push_to_the_probes_push():
