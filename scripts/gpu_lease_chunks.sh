@@ -1,0 +1,32 @@
+#!/usr/bin/env bash
+# The training call of a device lease: install the staged site (.ds3, after three calls that copied .ds0-.ds2 to
+# /tmp/dw), then resume the kept checkpoints side by side on one GPU, each a scripts/gpu_train_chunk.sh chunk of
+# S seconds, and bundle each chunk's results into $OUT/<name>.tgz (at most 8 files come back: 7 chunks here).
+# Usage (device call with carry [".ds3"]): S=470 bash scripts/gpu_lease_chunks.sh
+# Import each one here: scripts/import_gpu_run.sh <files_at>/<name>.tgz logs/gpu<N>/<name>
+set -uo pipefail
+bash .ds3/device-install.sh > /tmp/install.log 2>&1 || { tail -5 /tmp/install.log; exit 2; }
+tail -1 /tmp/install.log
+export PYTHONPATH=/tmp/site:$PWD PYTHONUNBUFFERED=1 GIT_PYTHON_REFRESH=quiet CHUNK_BUNDLE=1
+S=${S:-470}
+C=scripts/gpu_train_chunk.sh
+seed() { mkdir -p "/tmp/runs/$2" && cp -r "checkpoints/$1" "/tmp/runs/$2/g0"; }  # <checkpoint> <runs subdir>
+seed flip_cpu_s1 flip
+seed jump_gpu jump
+seed kip_up_gpu kip_up
+seed three_point_turn_gpu turn_b/three_point_turn
+seed steerable_wheelie_cpu steerable_wheelie
+ref="env.commands.phase.params.reference=assets/references/flip_open_loop.npz env.commands.phase.params.generator=null"
+WARP_CACHE_PATH=/tmp/wc1 bash $C "$S" flip last sim.device=cuda env.num_envs=4096 > /tmp/c1.log 2>&1 &
+# shellcheck disable=SC2086  # $ref is two overrides
+WARP_CACHE_PATH=/tmp/wc2 CHUNK_NAME=flip_ol bash $C "$S" flip - $ref \
+  "env.actions.joints.params.scales={q_h: 0.1, q_n: 0.1}" > /tmp/c2.log 2>&1 &  # Table S2's 0.1, for the A/B
+WARP_CACHE_PATH=/tmp/wc3 bash $C "$S" jump last > /tmp/c3.log 2>&1 &
+WARP_CACHE_PATH=/tmp/wc4 bash $C "$S" kip_up last > /tmp/c4.log 2>&1 &
+WARP_CACHE_PATH=/tmp/wc5 CHUNK_NAME=turn_b bash $C "$S" three_point_turn last \
+  env.rewards.neck_near_zero.weight=0.0 > /tmp/c5.log 2>&1 &
+WARP_CACHE_PATH=/tmp/wc6 bash $C "$S" steerable_wheelie last sim.device=cuda env.num_envs=4096 > /tmp/c6.log 2>&1 &
+wait
+nvidia-smi --query-gpu=name --format=csv,noheader
+cat /tmp/c?.log | grep "^\[" | grep -v "^\[umv"
+ls -la "$OUT"
