@@ -353,7 +353,7 @@ def test_the_flip_task_replays_the_probes_flip_from_the_references_own_start():
     """``flip_replay``: the shipped profile's setpoints, as the flip task's actions from the reference's own start
     (no randomisation, every termination on), pass the flip evaluation: the task's env and action scales are the
     probe's (a one-step shift of the setpoints' timing still passes; the start joints of Table S8(C) do not)."""
-    from umv_lab.capability.flip_replay import replay
+    from umv_lab.capability.flip_replay import OWN_START, replay
     from umv_lab.config.paths import REPO_ROOT
 
     folder = REPO_ROOT / "assets" / "references"
@@ -364,8 +364,7 @@ def test_the_flip_task_replays_the_probes_flip_from_the_references_own_start():
         "randomize": False,
         "sim.device": "cpu",
     }
-    own_start = [f"env.events.rsi.params.joint_pos_absolute.{j}=[0.0,0.0]" for j in ("q_n", "q_h", "q_s")]
-    figures = replay(opts, own_start)
+    figures = replay(opts, list(OWN_START))
     assert figures["success"] == 1.0 and not figures["terminations"], figures
     neck_setpoint = figures["peak_action"]["q_n"] * figures["action_scales"]["q_n"]
     assert figures["peak_pitch_rate"] > 15.0 and neck_setpoint > 2.0, figures

@@ -20,7 +20,7 @@ from typing import Any
 
 import torch
 
-from umv_lab.capability.flip_replay import OpenLoopActor, replay_env
+from umv_lab.capability.flip_replay import OWN_START, OpenLoopActor, replay_env
 from umv_lab.cli.options import Command, Option
 from umv_lab.config.paths import REPO_ROOT
 from umv_lab.errors import ConfigError
@@ -63,10 +63,9 @@ def landscape(opts: dict[str, Any], overrides: list[str]) -> list[dict[str, Any]
     if not 0.0 <= u < 1.0:
         raise ConfigError(f"flip landscape: start_phase={u}: a phase in [0, 1) expected")
     reps = int(opts["repeats"])
-    own_start = [f"env.events.rsi.params.joint_pos_absolute.{j}=[0.0,0.0]" for j in ("q_n", "q_h", "q_s")]
     at_phase = [f"env.events.rsi.params.phase_range=[{u},{u}]"]
     env_opts = {**opts, "num_envs": len(gains) * reps, "randomize": False}
-    env, profile, term, cfg = replay_env(env_opts, own_start + at_phase + overrides)
+    env, profile, term, cfg = replay_env(env_opts, [*OWN_START, *at_phase, *overrides])
     state = imitation_state(env)
     state.absolute_ratio = 1.0 if u == 0.0 else 0.0
     gamma = float(cfg["agent"]["algorithm"]["gamma"])

@@ -42,6 +42,8 @@ OPTIONS = Command(
     overrides=True,
 )
 RSI_NOISE_KEYS = ("base", "joint_pos_noise", "joint_vel_noise")
+# The reference's own start: the probe's joints (0) instead of RSI's "from scratch" draws (task overrides).
+OWN_START = tuple(f"env.events.rsi.params.joint_pos_absolute.{j}=[0.0,0.0]" for j in ("q_n", "q_h", "q_s"))
 
 
 class OpenLoopActor:
