@@ -157,6 +157,26 @@ class _Boxes:
         self.center, self.half = center, half
 
 
+def test_effort_profile_finds_setpoints_past_the_effort_limit_and_none_for_held_joints(flip_env):
+    """``umv eval suite=effort``: a head setpoint 10 rad past the fold is over the flip task's 2x-stall limit at every
+    step once the action delay (Table S8) has passed it to the motors (the measured ratio is the one its termination
+    reads); the default setpoints never are."""
+    from umv_lab.eval.effort import effort_profile, effort_ratios
+    from umv_lab.mdp.terminations import motor_effort_limit
+
+    env = flip_env
+    pushed = torch.zeros(N, 4)
+    pushed[:, 2] = 10.0  # a_h: q_h's setpoint 10 rad above its stop at the fold
+    over = effort_profile(env, lambda obs: pushed, seconds=0.3)
+    s = over.summary()
+    assert s["limit"] == "2x stall" and s["fraction_of_steps_over"] > 0.9 and s["peak_ratio"]["q_h"] > 2.0, s
+    assert float(over.over[1:][over.steps[1:] > 0].min()) == 1.0, over.table()  # every step from 0.1 s on
+    assert bool((effort_ratios(env, 2.0, "stall") > 1).any(1).eq(motor_effort_limit(env, 2.0, "stall")).all())
+    assert not env.termination_manager.enabled["motor_effort"]  # measured, not ending the episodes
+    held = effort_profile(env, lambda obs: torch.zeros(N, 4), seconds=0.3).summary()
+    assert held["fraction_of_steps_over"] == 0.0 and held["episodes_over"] == 0, held
+
+
 def test_reference_table_follows_the_reference_with_height_and_offset_overrides():
     from umv_lab.envs.task_state import TaskState
     from umv_lab.mdp.imitation_scene import reference_table, table_override

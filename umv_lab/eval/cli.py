@@ -12,6 +12,8 @@ Imitation policies (flip, flip_table, lateral_jump; also pi_lj0): ``suite=flip|f
 (``umv_lab/eval/flip.py``, ``umv_lab/eval/lateral_jump.py``).
 Wheelie policies (steerable_wheelie, autonomous_wheelie): ``suite=wheelie`` (``umv_lab/eval/wheelie.py``).
 The hop-height sweep (Fig. S2 C, D): ``suite=hop_sweep checkpoint=<folder of hop runs>`` (``eval/hop_sweep.py``).
+Any policy: ``suite=effort repeats=<envs> seconds=<s>``: when and on which joints its PD commands leave the task's
+motor-effort limit (``umv_lab/eval/effort.py``).
 """
 
 from __future__ import annotations
@@ -29,6 +31,7 @@ SUITES = (
     *("hop", "turn", "hop_sweep"),  # guided (hop, three_point_turn; the sweep: a folder of hop runs)
     *("flip", "flip_table", "lateral_jump"),  # imitation (and pi_lj0)
     "wheelie",  # steerable_wheelie, autonomous_wheelie
+    "effort",  # any task: when the PD commands leave the motor-effort limit
 )
 IMITATION_SUITES = ("flip", "flip_table", "lateral_jump")  # docs/imitation_tasks.md
 OPTIONS = Command(
@@ -63,8 +66,8 @@ OPTIONS = Command(
         Option("variants", "strs", help="ablation: JumpUp, JumpDown, JumpUpDown, JumpGap [default all]"),
         Option(
             "terminations",
-            help="ablation: all (every term on, the deployed policy) or task (as the task file sets them: what a"
-            " checkpoint before Table S10's switches trained with) [default all]",
+            help="ablation, effort: all (every term on, the deployed policy) or task (as the task file sets them:"
+            " what a checkpoint before Table S10's switches trained with) [default all]",
             choices=("all", "task"),
         ),
         Option("start_from", help="kip_loop: the kip-down checkpoint whose end states start the kip up"),
@@ -93,6 +96,8 @@ def run_eval(args: list[str]) -> int:
         from umv_lab.eval.hop_sweep import run_hop_sweep
 
         return run_hop_sweep(opts, overrides)
+    if opts["suite"] == "effort":  # any formulation
+        return _run_effort(opts, overrides)
     if opts["suite"] == "wheelie":  # steerable_wheelie (twist), autonomous_wheelie (waypoint): docs/wheelie_tasks.md
         return _run_wheelie(opts, overrides)
     formulation = _formulation_of(opts["checkpoint"])
@@ -257,6 +262,20 @@ def _run_imitation(opts: dict[str, Any], overrides: list[str]) -> int:
     if opts["suite"] == "lateral_jump":
         return run_lateral_jump_suite(opts, overrides)
     return run_flip_suite(opts, overrides)
+
+
+def _run_effort(opts: dict[str, Any], overrides: list[str]) -> int:
+    """``suite=effort``: the effort profile of any policy (``umv_lab/eval/effort.py``)."""
+    from umv_lab.eval.effort import effort_profile
+    from umv_lab.rl.policy import load_trained
+
+    if opts["env.num_envs"]:
+        raise ConfigError("eval: suite=effort sizes the batch itself; use repeats=<envs>")
+    _, env, actor = load_trained(opts["checkpoint"], [f"env.num_envs={opts['repeats'] or 64}", *overrides])
+    result = effort_profile(env, actor, opts["seconds"] or 3.0, task_terminations=opts["terminations"] == "task")
+    print(f"effort profile of {opts['checkpoint']}")
+    report(result, opts["checkpoint"], "effort", opts["out"])
+    return 0
 
 
 def _run_wheelie(opts: dict[str, Any], overrides: list[str]) -> int:
