@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # The training call of a device lease: install the staged site (.ds3, after three calls that copied .ds0-.ds2 to
 # /tmp/dw), then resume the kept checkpoints side by side on one GPU, each a scripts/gpu_train_chunk.sh chunk of
-# S seconds, and bundle each chunk's results into $OUT/<name>.tgz (at most 8 files come back: 6 chunks here).
+# S seconds, and bundle each chunk's results into $OUT/<name>.tgz (at most 8 files come back: 7 chunks here).
 # Usage (device call with carry [".ds3"]): S=470 bash scripts/gpu_lease_chunks.sh
 # Import each one here: scripts/import_gpu_run.sh <files_at>/<name>.tgz logs/gpu<N>/<name>
 set -uo pipefail
@@ -23,6 +23,8 @@ WARP_CACHE_PATH=/tmp/wc2 CHUNK_NAME=flip_ol bash $C "$S" flip - $ref \
   "env.actions.joints.params.scales={q_h: 0.1, q_n: 0.1}" > /tmp/c2.log 2>&1 &  # Table S2's 0.1, for the A/B
 WARP_CACHE_PATH=/tmp/wc3 bash $C "$S" jump last > /tmp/c3.log 2>&1 &
 WARP_CACHE_PATH=/tmp/wc4 bash $C "$S" kip_up last > /tmp/c4.log 2>&1 &
+WARP_CACHE_PATH=/tmp/wc7 CHUNK_NAME=jump_s1 bash $C "$S" jump - \
+  "+env.actions.joints.params.scales={q_h: 1.0, q_n: 1.0}" > /tmp/c7.log 2>&1 &  # the flip's 1.0 (docs/jump_tasks.md)
 WARP_CACHE_PATH=/tmp/wc5 CHUNK_NAME=turn_b bash $C "$S" three_point_turn last \
   env.rewards.neck_near_zero.weight=0.0 > /tmp/c5.log 2>&1 &
 WARP_CACHE_PATH=/tmp/wc6 bash $C "$S" steerable_wheelie last sim.device=cuda env.num_envs=4096 > /tmp/c6.log 2>&1 &
