@@ -17,7 +17,7 @@ from typing import Any
 
 import torch
 
-from umv_lab.mdp.terminations import motor_effort_limit
+from umv_lab.mdp.terminations import motor_effort_threshold
 
 BIN_S = 0.1  # [s] of episode time per row
 EFFORT_TERM = "motor_effort"
@@ -74,9 +74,7 @@ def _effort_setting(env: Any) -> tuple[float, str]:
 
 def effort_ratios(env: Any, ratio: float, reference: str) -> torch.Tensor:
     """``(N, J)`` |PD command| over the effort limit (``mdp.terminations.motor_effort_limit``'s) per joint."""
-    act = env.sim.actuator
-    limit = act.stall_torque * act.strength if reference == "stall" else act.tau_limit
-    return act.tau_cmd.abs() / (ratio * limit).clamp(min=1e-6)
+    return env.sim.actuator.tau_cmd.abs() / motor_effort_threshold(env, ratio, reference).clamp(min=1e-6)
 
 
 @torch.no_grad()
@@ -88,7 +86,7 @@ def effort_profile(env: Any, actor: Any, seconds: float = 3.0, task_terminations
     if task_terminations:
         env.termination_manager.restore_configured()
     ratio, reference = _effort_setting(env)
-    motor_effort_limit(env, ratio, reference)  # a bad reference fails here, before the loop
+    motor_effort_threshold(env, ratio, reference)  # a bad reference fails here, before the loop
     n, dev = env.num_envs, env.device
     bins = max(1, round(seconds / BIN_S))
     joints = len(env.sim.actuator.joint_names)
@@ -100,13 +98,14 @@ def effort_profile(env: Any, actor: Any, seconds: float = 3.0, task_terminations
     episodes = torch.zeros((), dtype=torch.long, device=dev)
     episodes_over = torch.zeros((), dtype=torch.long, device=dev)
     cols = torch.arange(joints, device=dev)
+    ones = torch.ones(n, device=dev)
     obs = env.reset()
     for _ in range(round(seconds / env.step_dt)):
         b = (env.episode_length_buf * env.step_dt / BIN_S).long().clamp(max=bins - 1)
         obs, _, dones, _ = env.step(act(actor, obs, n))
         r = effort_ratios(env, ratio, reference)
         beyond = (r > 1.0).any(1)
-        steps.index_add_(0, b, torch.ones(n, device=dev))
+        steps.index_add_(0, b, ones)
         over.index_add_(0, b, beyond.float())
         total.index_add_(0, b, r)
         peak.scatter_reduce_(0, (b.unsqueeze(1) * joints + cols).flatten(), r.flatten(), "amax")

@@ -53,12 +53,17 @@ def motor_effort_limit(env: Any, ratio: float = 1.0, reference: str = "envelope"
     the back-EMF limit, so a push at full speed exceeds any ratio), or ``"stall"``, the joint's current-limited
     torque at rest (speed-independent). docs/paper_deviations.md gives the reading the tasks use.
     """
+    return (env.sim.actuator.tau_cmd.abs() > motor_effort_threshold(env, ratio, reference) + 1e-6).any(1)
+
+
+def motor_effort_threshold(env: Any, ratio: float = 1.0, reference: str = "envelope") -> torch.Tensor:
+    """``(N, J)`` the torque over which :func:`motor_effort_limit` ends an episode (its ``ratio`` x reference)."""
     act = env.sim.actuator
     if reference == "stall":
-        return (act.tau_cmd.abs() > ratio * act.stall_torque * act.strength + 1e-6).any(1)
+        return ratio * act.stall_torque * act.strength
     if reference != "envelope":
         raise ValueError(f"motor_effort_limit: unknown reference '{reference}'; valid: envelope, stall")
-    return (act.tau_cmd.abs() > ratio * act.tau_limit + 1e-6).any(1)
+    return ratio * act.tau_limit
 
 
 @register("termination")
