@@ -261,3 +261,12 @@ def test_imi_runs_two_rounds_the_second_against_the_first_rounds_rollout(tmp_pat
     again = json.loads((out / "imi.json").read_text())["rounds"]
     assert again[0] == rounds[0] and again[1]["status"] == "done" and again[1]["digest"] == rounds[1]["digest"]
     assert (out / "round_01" / "run" / "model_1.pt").is_file()  # trained on from model_0.pt
+    # init=: that training stands for round 0 of a new IMI run, which rolls it out first and trains on from it
+    second = tmp_path / "imi_init"
+    args = ["rounds=2", "iterations=1", "rollouts=2", "keep=best", "seconds=0.6", f"out={second}"]
+    assert run_imi([f"init={out / 'round_01' / 'run'}", *args, *small]) == 0
+    rounds = json.loads((second / "imi.json").read_text())["rounds"]
+    assert rounds[0]["init"].endswith("model_1.pt") and rounds[0]["digest"] == again[1]["digest"]
+    assert [p.name for p in (second / "round_00" / "run").glob("model_*.pt")] == ["model_1.pt"], "not retrained"
+    assert rounds[1]["digest"] == rounds[0]["next_digest"] and rounds[1]["status"] == "done"
+    assert sorted(p.name for p in (second / "round_01" / "run").glob("model_*.pt")) == ["model_1.pt", "model_2.pt"]

@@ -22,9 +22,10 @@ IMI_OPTIONS = Command(
         Option("seconds", "float", help="length of a rollout [default: the reference + 2 s]", positive=True),
         Option("out", help="the output folder [default logs/imi/<task>/<time>]"),
         Option("resume", help="an IMI folder to go on with (its imi.json); rounds= may extend it"),
+        Option("init", help="a trained run (or model_<it>.pt) of the task to stand for round 0 [task= from it]"),
     ),
     overrides=True,
-    usage="imi task=<name|file.yaml> [rounds=3 iterations=<n> ...] [overrides] | resume=<dir>",
+    usage="imi task=<name|file.yaml> [rounds=3 iterations=<n> ...] [init=<run>] [overrides] | resume=<dir>",
 )
 MOTION_OPTIONS = Command(
     "motion",
@@ -53,29 +54,28 @@ def run_imi(args: list[str]) -> int:
 
     opts, overrides = IMI_OPTIONS.parse(args)
     if opts["resume"]:
-        if opts["task"]:
-            raise ConfigError("imi: give task= to start a run or resume= to go on with one, not both")
+        if opts["task"] or opts["init"]:
+            raise ConfigError("imi: give task= (or init=) to start a run or resume= to go on with one, not both")
         rounds = opts["rounds"] if any(a.startswith("rounds=") for a in args) else None
         imi.resume(Path(opts["resume"]), rounds)
         return 0
-    if not opts["task"]:
-        raise ConfigError("imi: missing task=<imitation task> (or resume=<IMI folder>)")
-    iterations = opts["iterations"]
-    if iterations is None:
-        from umv_lab.config.loader import apply_overrides, compose_task
-
-        total = int(apply_overrides(compose_task(opts["task"]), list(overrides))["agent"]["max_iterations"])
-        iterations = max(1, total // opts["rounds"])
+    if not opts["task"] and not opts["init"]:
+        raise ConfigError("imi: missing task=<imitation task> (or init=<trained run>, or resume=<IMI folder>)")
     plan = imi.ImiPlan(
-        task=opts["task"],
+        task=opts["task"] or "",
         rounds=opts["rounds"],
-        iterations=iterations,
+        iterations=opts["iterations"],
         rollouts=opts["rollouts"],
         keep=opts["keep"],
         warm_start=opts["warm_start"],
         seconds=opts["seconds"],
         overrides=overrides,
+        init=opts["init"],
     )
+    cfg = imi.task_config(plan)
+    plan.task = plan.task or cfg["task"]
+    if plan.iterations is None:
+        plan.iterations = max(1, int(cfg["agent"]["max_iterations"]) // plan.rounds)
     out = imi.start(plan, Path(opts["out"]) if opts["out"] else None)
     print(f"[umv imi] {plan.rounds} rounds of {plan.iterations} iterations of {plan.task} in {out}", flush=True)
     imi.resume(out)

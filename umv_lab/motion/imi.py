@@ -12,7 +12,8 @@ equal-budget comparison of the issue) and the iteration-based schedules (Table S
 ``imi.json`` in the output folder records the plan and every round (its reference and digest, run directory,
 success rate of its rollouts, which rollout became the next reference); ``umv imi resume=<dir>`` goes on from the
 last finished step: a round's training resumes from its latest checkpoint, a round trained but not rolled out is
-rolled out.
+rolled out. ``init=<run dir | model_<it>.pt>`` makes an earlier training of the task round 0: its configuration
+and latest checkpoint are copied in as round 0's, trained, so the loop begins with its rollouts.
 """
 
 from __future__ import annotations
@@ -36,7 +37,8 @@ STATE_FILE = "imi.json"
 @dataclass
 class ImiPlan:
     """What ``umv imi`` runs: ``rounds`` rounds of ``iterations`` PPO iterations of ``task`` (with ``overrides``),
-    ``rollouts`` deterministic rollouts after each, ``keep`` success|best (rollout.py)."""
+    ``rollouts`` deterministic rollouts after each, ``keep`` success|best (rollout.py); ``init``: a trained run of the
+    task that stands for round 0."""
 
     task: str
     rounds: int
@@ -46,6 +48,7 @@ class ImiPlan:
     warm_start: bool = True
     seconds: float | None = None
     overrides: list[str] = field(default_factory=list)
+    init: str | None = None
 
 
 def phase_command(cfg: dict[str, Any]) -> str:
@@ -66,24 +69,59 @@ def _save(out: Path, state: dict[str, Any]) -> None:
     tmp.replace(out / STATE_FILE)  # atomic: an interruption leaves the previous record
 
 
-def _task_config(plan: ImiPlan) -> dict[str, Any]:
-    return apply_overrides(compose_task(plan.task), list(plan.overrides))
+def task_config(plan: ImiPlan) -> dict[str, Any]:
+    """The rounds' configuration: the task's, or the ``init`` run's (the training it goes on with), then overrides."""
+    if plan.init:
+        from umv_lab.config.loader import read_run_config
+        from umv_lab.rl.checkpoints import resolve_checkpoint, run_dir_of
+
+        cfg = read_run_config(run_dir_of(resolve_checkpoint(plan.init)) / "config.yaml")
+        cfg["run"].pop("resume_dir", None)
+    else:
+        cfg = compose_task(plan.task)
+    return apply_overrides(cfg, list(plan.overrides))
+
+
+def _adopt(out: Path, plan: ImiPlan, reference: Path) -> tuple[dict[str, Any], int]:
+    """Round 0's record for ``plan.init``: its checkpoint and config copied into ``round_00/run``; and the iterations
+    it had done (``model_<it>.pt`` holds iteration ``it``, the ``it + 1``-th)."""
+    from umv_lab.rl.checkpoints import load_checkpoint, resolve_checkpoint, run_dir_of
+
+    ckpt = resolve_checkpoint(plan.init)
+    config = run_dir_of(ckpt) / "config.yaml"
+    if not config.is_file():
+        raise ConfigError(f"imi: init: '{ckpt.parent}' is not a run directory (no config.yaml there)")
+    done = int(load_checkpoint(ckpt)["iter"]) + 1
+    run_dir = _round_dir(out, 0) / "run"
+    run_dir.mkdir(parents=True, exist_ok=True)
+    shutil.copy2(config, run_dir / "config.yaml")
+    shutil.copy2(ckpt, run_dir / ckpt.name)
+    motion = ReferenceMotion.load(reference)
+    entry = {"round": 0, "reference": str(reference), "digest": motion.digest(), "status": "trained"}
+    return entry | {"run_dir": str(run_dir), "init": str(ckpt)}, done
 
 
 def start(plan: ImiPlan, out: Path | None = None) -> Path:
     """Create the output folder with round 0's reference (the task's) and ``imi.json``; returns the folder."""
     if plan.rounds < 1 or plan.iterations < 1 or plan.rollouts < 1:
         raise ConfigError("imi: rounds, iterations and rollouts must be positive")
-    cfg = _task_config(plan)
+    cfg = task_config(plan)
+    if plan.init and not plan.task.endswith((".yaml", ".yml")) and cfg["task"] != plan.task:
+        raise ConfigError(f"imi: init: '{plan.init}' trained task {cfg['task']}, not {plan.task}")
     params = cfg["env"]["commands"][phase_command(cfg)].get("params") or {}
     motion = load_reference(params.get("reference"), params.get("generator"), cfg["sim"]["robot_version"], "imi")
     out = Path(out) if out else LOGS_DIR / "imi" / plan.task / time.strftime("%Y-%m-%d_%H-%M-%S")
     if (out / STATE_FILE).exists():
         raise ConfigError(f"imi: {out} already holds an IMI run; continue it with resume={out}")
     out.mkdir(parents=True, exist_ok=True)
-    motion.save(_round_dir(out, 0) / "reference.npz")
+    reference = _round_dir(out, 0) / "reference.npz"
+    motion.save(reference)
     post = float(cfg["env"]["episode_length_s"]) - motion.duration
-    _save(out, {"plan": asdict(plan), "post_s": post, "rounds": []})
+    rounds, base = [], 0
+    if plan.init:
+        entry, base = _adopt(out, plan, reference)
+        rounds.append(entry)
+    _save(out, {"plan": asdict(plan), "post_s": post, "base_iteration": base, "rounds": rounds})
     return out
 
 
@@ -92,11 +130,13 @@ def _train_round(out: Path, state: dict[str, Any], plan: ImiPlan, k: int, refere
     from umv_lab.rl.checkpoints import checkpoints
     from umv_lab.rl.train import train
 
-    cfg = _task_config(plan)
+    cfg = task_config(plan)
     motion = ReferenceMotion.load(reference)
     cfg["env"]["commands"][phase_command(cfg)]["params"] = {"reference": str(reference.resolve()), "generator": None}
     cfg["env"]["episode_length_s"] = round(motion.duration + float(state["post_s"]), 4)
-    cfg["agent"]["max_iterations"] = plan.iterations * (k + 1) if plan.warm_start else plan.iterations
+    trained = k if plan.init else k + 1  # rounds trained by the end of this one (an init run is round 0's)
+    base = int(state.get("base_iteration", 0))
+    cfg["agent"]["max_iterations"] = base + plan.iterations * trained if plan.warm_start else plan.iterations
     run_dir = _round_dir(out, k) / "run"
     run_dir.mkdir(parents=True, exist_ok=True)
     if plan.warm_start and k > 0 and not checkpoints(run_dir):
