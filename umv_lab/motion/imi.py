@@ -72,11 +72,10 @@ def _save(out: Path, state: dict[str, Any]) -> None:
 def task_config(plan: ImiPlan) -> dict[str, Any]:
     """The rounds' configuration: the task's, or the ``init`` run's (the training it goes on with), then overrides."""
     if plan.init:
-        from umv_lab.config.loader import read_run_config
-        from umv_lab.rl.checkpoints import resolve_checkpoint, run_dir_of
+        from umv_lab.rl.checkpoints import resolve_checkpoint
+        from umv_lab.rl.policy import run_config_of
 
-        cfg = read_run_config(run_dir_of(resolve_checkpoint(plan.init)) / "config.yaml")
-        cfg["run"].pop("resume_dir", None)
+        cfg = run_config_of(resolve_checkpoint(plan.init))
     else:
         cfg = compose_task(plan.task)
     return apply_overrides(cfg, list(plan.overrides))
@@ -87,14 +86,11 @@ def _adopt(out: Path, plan: ImiPlan, reference: Path) -> tuple[dict[str, Any], i
     it had done (``model_<it>.pt`` holds iteration ``it``, the ``it + 1``-th)."""
     from umv_lab.rl.checkpoints import load_checkpoint, resolve_checkpoint, run_dir_of
 
-    ckpt = resolve_checkpoint(plan.init)
-    config = run_dir_of(ckpt) / "config.yaml"
-    if not config.is_file():
-        raise ConfigError(f"imi: init: '{ckpt.parent}' is not a run directory (no config.yaml there)")
+    ckpt = resolve_checkpoint(plan.init)  # its config.yaml was read by task_config
     done = int(load_checkpoint(ckpt)["iter"]) + 1
     run_dir = _round_dir(out, 0) / "run"
     run_dir.mkdir(parents=True, exist_ok=True)
-    shutil.copy2(config, run_dir / "config.yaml")
+    shutil.copy2(run_dir_of(ckpt) / "config.yaml", run_dir / "config.yaml")
     shutil.copy2(ckpt, run_dir / ckpt.name)
     motion = ReferenceMotion.load(reference)
     entry = {"round": 0, "reference": str(reference), "digest": motion.digest(), "status": "trained"}
@@ -106,7 +102,7 @@ def start(plan: ImiPlan, out: Path | None = None) -> Path:
     if plan.rounds < 1 or plan.iterations < 1 or plan.rollouts < 1:
         raise ConfigError("imi: rounds, iterations and rollouts must be positive")
     cfg = task_config(plan)
-    if plan.init and not plan.task.endswith((".yaml", ".yml")) and cfg["task"] != plan.task:
+    if plan.init and plan.task and compose_task(plan.task)["task"] != cfg["task"]:
         raise ConfigError(f"imi: init: '{plan.init}' trained task {cfg['task']}, not {plan.task}")
     params = cfg["env"]["commands"][phase_command(cfg)].get("params") or {}
     motion = load_reference(params.get("reference"), params.get("generator"), cfg["sim"]["robot_version"], "imi")
