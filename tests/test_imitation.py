@@ -11,6 +11,7 @@ from types import SimpleNamespace
 import pytest
 import torch
 
+from umv_lab.mdp import imitation_observations as observations
 from umv_lab.mdp import imitation_rewards as rewards
 from umv_lab.mdp import imitation_terminations as terminations
 from umv_lab.mdp.imitation import imitation_state
@@ -140,6 +141,12 @@ def test_tracking_rewards_peak_on_the_reference_and_deviations_terminate(flip_en
     assert deviated.tolist() == [False, False, True, False, False, False, False, False]  # not after phi = 1
     turned = terminations.reference_orientation_deviation(env, limit=1.0)
     assert turned.tolist() == [False, False, False, False, True, False, False, False]
+    # the critic's reference error: the shift along y, the roll about the reference's own (mid-flip) x axis
+    error = observations.reference_error(env)
+    during = slice(0, 6)
+    torch.testing.assert_close(error[during, 1], shift[during], atol=1e-4, rtol=0)
+    torch.testing.assert_close(error[during, 3], tilt[during], atol=1e-4, rtol=0)
+    assert error[during, [0, 2, 4, 5]].abs().max() < 1e-4
 
 
 class _Boxes:

@@ -53,3 +53,17 @@ def test_resume_continues_the_same_run(tmp_path):
     assert [p.name for p in checkpoints(run_dir)][-1] == "model_3.pt"
     steps = sorted({s for s, _ in _scalars(run_dir)["Loss/value"]})
     assert steps == [0, 1, 2, 3], "the resumed run continues at iteration 2, not from 0"
+
+
+def test_a_resumed_run_may_add_a_critic_term(tmp_path):
+    run_dir = train(_small("drive", tmp_path, iterations=2))
+    before = torch.load(run_dir / "model_1.pt", weights_only=True)
+    width = before["critic_state_dict"]["mlp.0.weight"].shape[1]
+    added = "+env.observations.critic.terms.height={func: base_height}"
+    assert train(load_run_config([f"resume={run_dir}", "agent.max_iterations=3", added])) == run_dir
+    after = torch.load(run_dir / "model_2.pt", weights_only=True)
+    assert after["critic_state_dict"]["mlp.0.weight"].shape[1] == width + 1
+    assert after["infos"]["model_inputs"]["critic"][-1] == ["height", 1]
+    assert after["actor_state_dict"]["mlp.0.weight"].shape == before["actor_state_dict"]["mlp.0.weight"].shape
+    assert train(load_run_config([f"resume={run_dir}", "agent.max_iterations=4"])) == run_dir  # its config has it now
+    assert [p.name for p in checkpoints(run_dir)][-1] == "model_3.pt"

@@ -25,6 +25,17 @@ def _check_noise(spec: dict[str, Any] | None, where: str) -> None:
         raise ConfigError(f"{where}.noise: {kind} noise needs exactly {sorted(need[kind])}, got {sorted(keys)}")
 
 
+def group_term_names(cfg: dict[str, Any]) -> dict[str, list[str]]:
+    """Each group's term names in the order the manager concatenates them (its ``include``s first, then its own
+    terms; a term set to ``null`` left out), from an observations config alone."""
+    names: dict[str, list[str]] = {}
+    for group, gcfg in (cfg or {}).items():
+        gcfg = gcfg or {}
+        included = [n for other in gcfg.get("include") or [] for n in names.get(other, [])]
+        names[group] = included + [n for n, t in (gcfg.get("terms") or {}).items() if t is not None]
+    return names
+
+
 class _GroupPost:
     """A group's noise, clip and scale as per-column vectors: compute -> noise -> clip -> scale in a few kernels.
 

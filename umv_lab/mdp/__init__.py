@@ -10,6 +10,7 @@ from umv_lab.mdp import (  # noqa: F401  (importing registers the terms)
     guideline_terminations,
     imitation,
     imitation_events,
+    imitation_observations,
     imitation_rewards,
     imitation_scene,
     imitation_terminations,

@@ -3,7 +3,8 @@
 - process groups on CUDA (NCCL) or on the CPU (gloo), reusing one that exists (``umv_lab/rl/distributed.py``);
 - the deferred episode logger (``umv_lab/rl/logger.py``: one device-to-host transfer per iteration);
 - checkpoints that carry the env's task state (``infos["task_state"]``, ``umv_lab/envs/task_state.py``), so a
-  resumed run goes on where it stopped;
+  resumed run goes on where it stopped, and the terms each model reads (``infos["model_inputs"]``), so a resumed
+  run may add observation terms (``umv_lab/rl/widen.py``);
 - loading only through the ``weights_only`` reader (``umv_lab/rl/checkpoints.py``), never rsl-rl's
   ``torch.load(weights_only=False)``.
 """
@@ -22,6 +23,7 @@ from umv_lab.envs.task_state import TaskState, from_legacy_env_state
 from umv_lab.rl.checkpoints import load_checkpoint
 from umv_lab.rl.distributed import DistInfo, backend_for, device_for_rank, init_process_group
 from umv_lab.rl.logger import DeferredEpisodeLogger
+from umv_lab.rl.widen import MODEL_INPUTS, model_inputs
 
 TASK_STATE = "task_state"  # key of the env's task state in a checkpoint's infos
 LEGACY_ENV_STATE = "env_state"  # the key that checkpoints written before it used
@@ -49,8 +51,10 @@ class UmvRunner(OnPolicyRunner):
         device: str = "cpu",
         *,
         task_state: TaskState,
+        observation_layout: dict[str, list[tuple[str, int]]] | None = None,
     ) -> None:
         self.task_state = task_state
+        self.observation_layout = observation_layout
         super().__init__(env, train_cfg, log_dir=log_dir, device=device)
         # rsl-rl 5.5.1 builds its Logger inline in __init__ (no hook): the same one, deferred, replaces it
         self.logger = DeferredEpisodeLogger(
@@ -91,8 +95,12 @@ class UmvRunner(OnPolicyRunner):
             raise ValueError(f"process group backend '{dist.get_backend()}' cannot serve device '{self.device}'")
 
     def save(self, path: str, infos: dict | None = None) -> None:
-        """rsl-rl's checkpoint, with the env's task state in ``infos["task_state"]`` (CPU tensors, plain data)."""
-        super().save(path, {**(infos or {}), TASK_STATE: self.task_state.state_dict()})
+        """rsl-rl's checkpoint, with the env's task state in ``infos["task_state"]`` (CPU tensors, plain data) and
+        the terms each model reads in ``infos["model_inputs"]`` (``umv_lab/rl/widen.py``)."""
+        extra: dict[str, Any] = {TASK_STATE: self.task_state.state_dict()}
+        if self.observation_layout is not None:
+            extra[MODEL_INPUTS] = model_inputs(self.alg, self.observation_layout)
+        super().save(path, {**(infos or {}), **extra})
 
     def restore(self, loaded: dict[str, Any], load_cfg: dict | None = None, strict: bool = True) -> dict[str, Any]:
         """Put a :func:`load_checkpoint` result into the runner (models, optimizer, iteration); its ``infos``."""

@@ -18,6 +18,7 @@ import yaml
 from umv_lab.envs.factory import make_env
 from umv_lab.rl.checkpoints import checkpoints, load_latest_readable
 from umv_lab.rl.distributed import DistInfo, barrier, broadcast_object, device_for_rank, init_process_group
+from umv_lab.rl.widen import widen_checkpoint
 from umv_lab.utils.seeding import seed_everything
 
 if TYPE_CHECKING:
@@ -97,6 +98,24 @@ def new_run_dir(cfg: dict[str, Any]) -> Path:
     return path
 
 
+def saved_observations(run_dir: Path) -> dict[str, Any] | None:
+    """A run directory's observation groups and ``agent.obs_groups`` as saved (None without a config.yaml)."""
+    path = run_dir / "config.yaml"
+    if not path.is_file():
+        return None
+    saved = yaml.safe_load(path.read_text()) or {}
+    return {
+        "observations": (saved.get("env") or {}).get("observations") or {},
+        "obs_groups": (saved.get("agent") or {}).get("obs_groups") or {},
+    }
+
+
+def observation_layout(env: Any) -> dict[str, list[tuple[str, int]]]:
+    """Each observation group's terms (name, width) in order."""
+    manager = env.observation_manager
+    return {g: [(t["name"], int(t["dim"])) for t in manager.layout(g)] for g in manager.groups}
+
+
 def make_runner(env: Any, cfg: dict[str, Any], log_dir: Path | None) -> UmvRunner:
     """A :class:`~umv_lab.rl.runner.UmvRunner` on the env's device (data-parallel under torchrun)."""
     from umv_lab.rl.runner import UmvRunner
@@ -104,7 +123,14 @@ def make_runner(env: Any, cfg: dict[str, Any], log_dir: Path | None) -> UmvRunne
 
     log = str(log_dir) if log_dir else None
     vec = RslRlVecEnv(env, cfg)
-    return UmvRunner(vec, runner_cfg(cfg), log_dir=log, device=str(env.device), task_state=env.task_state)
+    return UmvRunner(
+        vec,
+        runner_cfg(cfg),
+        log_dir=log,
+        device=str(env.device),
+        task_state=env.task_state,
+        observation_layout=observation_layout(env),
+    )
 
 
 def train(cfg: dict[str, Any], on_iteration: IterationHook | None = None) -> Path:
@@ -137,6 +163,7 @@ def train(cfg: dict[str, Any], on_iteration: IterationHook | None = None) -> Pat
 def _train(cfg: dict[str, Any], info: DistInfo, device: str, on_iteration: IterationHook | None) -> Path:
     resume_dir = cfg["run"].pop("resume_dir", None)
     found = broadcast_object(checkpoints(Path(resume_dir)) if resume_dir else [])  # the checkpoints rank 0 sees
+    saved_run = saved_observations(Path(resume_dir)) if found else None  # read before config.yaml is rewritten
     seed = int(cfg["agent"].get("seed", 0))
     seed_everything(seed + len(found) + info.rank)
     saved_cfg = yaml.safe_dump(cfg, sort_keys=False)  # as requested (device "cuda", not this rank's cuda:N)
@@ -153,6 +180,9 @@ def _train(cfg: dict[str, Any], info: DistInfo, device: str, on_iteration: Itera
     start = 0
     if found:
         latest, loaded = load_latest_readable(found, map_location=str(env.device))
+        for note in widen_checkpoint(loaded, runner.alg, saved_run, observation_layout(env)):
+            if info.is_main:
+                print(f"[umv_lab] resume: {note}", flush=True)
         restored = runner.resume(loaded)
         start = runner.current_learning_iteration + 1
         runner.current_learning_iteration = start
