@@ -12,7 +12,7 @@ S=${S:-470}
 C=scripts/gpu_train_chunk.sh
 seed() { mkdir -p "/tmp/runs/$2" && cp -r "checkpoints/$1" "/tmp/runs/$2/g0"; }  # <checkpoint> <runs subdir>
 seed flip_cpu_s1 flip
-seed flip_cpu_s1 flip_err/flip
+seed flip_cpu_s1 flip_imi/flip
 seed jump_gpu jump
 seed kip_up_gpu kip_up
 seed three_point_turn_gpu turn_b/three_point_turn
@@ -22,8 +22,8 @@ WARP_CACHE_PATH=/tmp/wc1 bash $C "$S" flip last sim.device=cuda env.num_envs=409
 # shellcheck disable=SC2086  # $ref is two overrides
 WARP_CACHE_PATH=/tmp/wc2 CHUNK_NAME=flip_ol bash $C "$S" flip - $ref \
   "env.actions.joints.params.scales={q_h: 0.1, q_n: 0.1}" > /tmp/c2.log 2>&1 &  # Table S2's 0.1, for the A/B
-WARP_CACHE_PATH=/tmp/wc8 CHUNK_NAME=flip_err bash $C "$S" flip last sim.device=cuda env.num_envs=4096 \
-  "+env.observations.critic.terms.reference_error={func: reference_error}" > /tmp/c8.log 2>&1 &  # critic sees it (docs)
+WARP_CACHE_PATH=/tmp/wc8 CHUNK_NAME=flip_imi bash $C "$S" flip last sim.device=cuda env.num_envs=4096 \
+  env.commands.phase.params.reference=assets/references/flip_imi1.npz > /tmp/c8.log 2>&1 &  # IMI round 1 (docs)
 WARP_CACHE_PATH=/tmp/wc3 bash $C "$S" jump last > /tmp/c3.log 2>&1 &
 WARP_CACHE_PATH=/tmp/wc4 bash $C "$S" kip_up last > /tmp/c4.log 2>&1 &
 WARP_CACHE_PATH=/tmp/wc7 CHUNK_NAME=jump_s1 bash $C "$S" jump - \

@@ -50,6 +50,10 @@ env:
       include: [actor]
       terms:
         base_lin_vel:     {func: base_lin_vel}
+        # not in S1(C): the base's position and orientation error against the reference, so that the value sees a
+        # drift towards the deviation terminations (flip 0.24 -> 0.55 of 500 with every term on, beside 0.28
+        # without it, 375 CPU iterations each: docs/imitation_tasks.md "The critic sees the reference error")
+        reference_error:  {func: reference_error}
 
   rewards:                      # Table S7; weights multiply value * dt (Isaac Lab convention)
     # (A) imitation, while phi < 1. "exp(||p - p_ref||^2)" read with the minus sign; sigma 1 as printed (no sigma)

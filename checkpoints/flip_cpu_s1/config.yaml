@@ -128,6 +128,8 @@ env:
       terms:
         base_lin_vel:
           func: base_lin_vel
+        reference_error:
+          func: reference_error
   rewards:
     ref_position:
       func: reference_position_exp
