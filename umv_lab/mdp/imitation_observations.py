@@ -14,15 +14,7 @@ import torch
 
 from umv_lab.managers.registry import register
 from umv_lab.mdp.imitation import imitation_state
-from umv_lab.utils.math import quat_conjugate, quat_mul
-
-
-def rotation_vector(q: torch.Tensor) -> torch.Tensor:
-    """Axis x angle ``(N, 3)`` of unit quaternions ``q (N, 4)`` xyzw, the angle in ``[0, pi]``."""
-    q = torch.where(q[:, 3:4] < 0.0, -q, q)  # the short way round
-    s = torch.linalg.vector_norm(q[:, :3], dim=1, keepdim=True)
-    angle = 2.0 * torch.atan2(s, q[:, 3:4])
-    return q[:, :3] * torch.where(s > 1e-6, angle / s.clamp(min=1e-6), torch.full_like(s, 2.0))
+from umv_lab.utils.math import quat_conjugate, quat_mul, rotation_vector
 
 
 @register("observation")

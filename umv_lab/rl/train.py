@@ -100,10 +100,12 @@ def new_run_dir(cfg: dict[str, Any]) -> Path:
 
 def saved_observations(run_dir: Path) -> dict[str, Any] | None:
     """A run directory's observation groups and ``agent.obs_groups`` as saved (None without a config.yaml)."""
+    from umv_lab.config.loader import read_run_config
+
     path = run_dir / "config.yaml"
     if not path.is_file():
         return None
-    saved = yaml.safe_load(path.read_text()) or {}
+    saved = read_run_config(path)
     return {
         "observations": (saved.get("env") or {}).get("observations") or {},
         "obs_groups": (saved.get("agent") or {}).get("obs_groups") or {},
@@ -180,7 +182,7 @@ def _train(cfg: dict[str, Any], info: DistInfo, device: str, on_iteration: Itera
     start = 0
     if found:
         latest, loaded = load_latest_readable(found, map_location=str(env.device))
-        for note in widen_checkpoint(loaded, runner.alg, saved_run, observation_layout(env)):
+        for note in widen_checkpoint(loaded, runner.alg, saved_run, runner.observation_layout):
             if info.is_main:
                 print(f"[umv_lab] resume: {note}", flush=True)
         restored = runner.resume(loaded)

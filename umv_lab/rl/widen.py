@@ -75,7 +75,7 @@ def widen_state(
 
 def model_inputs(alg: Any, layout: Layout) -> dict[str, list[list[Any]]]:
     """The terms (name, width) each of ``alg``'s models reads, for a checkpoint's ``infos[MODEL_INPUTS]``."""
-    return {name: [[n, w] for g in model.obs_groups for n, w in layout[g]] for name, model in _models(alg).items()}
+    return {name: [[n, w] for n, w in _reads(model, layout)] for name, model in _models(alg).items()}
 
 
 def saved_terms(loaded: dict[str, Any], model: str, saved_run: dict[str, Any] | None) -> list[str] | None:
@@ -110,7 +110,7 @@ def widen_checkpoint(loaded: dict[str, Any], alg: Any, saved_run: dict[str, Any]
                 f"resume: the checkpoint's {name} takes {saved_width} inputs and this configuration's {width}, and "
                 f"the checkpoint does not say which terms it read"
             )
-        new_terms = [t for g in model.obs_groups for t in new[g]]
+        new_terms = _reads(model, new)
         cols = old_columns(name, old_terms, new_terms, saved_width)
         loaded[key], widened = widen_state(loaded[key], model.state_dict(), cols)
         for pname, p in model.named_parameters():
@@ -125,6 +125,11 @@ def widen_checkpoint(loaded: dict[str, Any], alg: Any, saved_run: dict[str, Any]
 
 def _models(alg: Any) -> dict[str, Any]:
     return {"actor": alg._raw_actor, "critic": alg._raw_critic}
+
+
+def _reads(model: Any, layout: Layout) -> list[tuple[str, int]]:
+    """The terms (name, width) ``model`` reads from its observation groups in ``layout``, in input order."""
+    return [t for g in model.obs_groups for t in layout[g]]
 
 
 def _input_width(state: dict[str, torch.Tensor]) -> int | None:

@@ -71,3 +71,11 @@ def quat_angle_between(a: torch.Tensor, b: torch.Tensor) -> torch.Tensor:
     """Smallest rotation angle in ``[0, pi]`` taking unit quaternion ``a`` to ``b``."""
     dot = torch.abs((a * b).sum(-1)).clamp(max=1.0)
     return 2.0 * torch.acos(dot)
+
+
+def rotation_vector(q: torch.Tensor) -> torch.Tensor:
+    """Axis x angle ``(N, 3)`` of unit quaternions ``q (N, 4)`` xyzw, the angle in ``[0, pi]``."""
+    q = torch.where(q[:, 3:4] < 0.0, -q, q)  # the short way round
+    s = torch.linalg.vector_norm(q[:, :3], dim=1, keepdim=True)
+    angle = 2.0 * torch.atan2(s, q[:, 3:4])
+    return q[:, :3] * torch.where(s > 1e-6, angle / s.clamp(min=1e-6), torch.full_like(s, 2.0))
