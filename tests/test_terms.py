@@ -8,7 +8,7 @@ import pytest
 import torch
 
 from umv_lab.mdp.events import randomize_pd_gains
-from umv_lab.mdp.rewards import contact_force_above, joint_power_l1
+from umv_lab.mdp.rewards import contact_force_above, is_terminated, joint_power_l1, motor_effort_excess
 from umv_lab.mdp.terminations import motor_effort_limit
 
 
@@ -61,6 +61,27 @@ def test_motor_effort_against_the_stall_torque_ignores_the_back_emf_limit():
     assert motor_effort_limit(env, ratio=2.0, reference="stall").tolist() == [True, True, True]
     with pytest.raises(ValueError, match="valid: envelope, stall"):
         motor_effort_limit(env, reference="peak")
+
+
+def test_motor_effort_excess_grows_past_the_threshold_and_is_zero_below_it():
+    stall = torch.tensor([10.0, 400.0])
+    tau_cmd = torch.tensor([[5.0, -400.0], [-15.0, 700.0], [30.0, -1000.0]])
+    actuator = SimpleNamespace(tau_cmd=tau_cmd, tau_limit=None, stall_torque=stall, strength=torch.ones(3, 2))
+    env = _stand_in(sim=SimpleNamespace(actuator=actuator))
+    # relu(|tau| / stall - 1) summed: world 0 at or under the stall torque; world 1 0.5 + 0.75; world 2 2 + 1.5
+    assert motor_effort_excess(env).tolist() == pytest.approx([0.0, 1.25, 3.5])
+    # against 2x stall only world 2 reaches past it (30/20 - 1 + 1000/800 - 1), the termination's threshold
+    assert motor_effort_excess(env, ratio=2.0).tolist() == pytest.approx([0.0, 0.0, 0.75])
+    flagged = motor_effort_limit(env, ratio=2.0, reference="stall")
+    assert flagged.tolist() == (motor_effort_excess(env, ratio=2.0) > 0).tolist()
+
+
+def test_the_termination_penalty_counts_terminations_not_time_outs():
+    manager = SimpleNamespace(
+        terminated=torch.tensor([True, False, False]), time_outs=torch.tensor([False, True, False])
+    )
+    env = _stand_in(termination_manager=manager)
+    assert is_terminated(env).tolist() == [1.0, 0.0, 0.0]
 
 
 def test_randomize_pd_gains_scales_stiffness_and_damping_independently(fresh_sim):

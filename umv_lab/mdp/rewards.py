@@ -9,6 +9,7 @@ import torch
 from umv_lab.managers.registry import register
 from umv_lab.mdp import kernels
 from umv_lab.mdp.indexing import actuator_columns, contact_columns, joint_columns
+from umv_lab.mdp.terminations import motor_effort_threshold
 from umv_lab.robot import params as robot_params
 
 
@@ -16,6 +17,13 @@ from umv_lab.robot import params as robot_params
 def stay_alive(env: Any) -> torch.Tensor:
     """Constant 1 while the episode runs."""
     return torch.ones(env.num_envs, device=env.device)
+
+
+@register("reward")
+def is_terminated(env: Any) -> torch.Tensor:
+    """1 on the step an episode ends by a termination (not a time-out): a termination penalty (negative weight)
+    where the rewards after a task can sum below zero, so that ending the episode would otherwise pay."""
+    return env.termination_manager.terminated.float()
 
 
 @register("reward")
@@ -46,6 +54,15 @@ def joint_torques_l1(env: Any, joints: list | None = None) -> torch.Tensor:
     act = env.sim.actuator
     cols = actuator_columns(env, joints or act.joint_names)
     return act.tau[:, cols].abs().sum(1)
+
+
+@register("reward")
+def motor_effort_excess(env: Any, ratio: float = 1.0, reference: str = "stall") -> torch.Tensor:
+    """``sum_j relu(|tau_cmd_j| / threshold_j - 1)``: how far the PD commands reach past ``ratio`` x a motor
+    reference (:func:`~umv_lab.mdp.terminations.motor_effort_threshold`); the graded companion of the
+    motor-effort termination, so that a policy learns to stop short of it (negative weight)."""
+    excess = env.sim.actuator.tau_cmd.abs() / motor_effort_threshold(env, ratio, reference) - 1.0
+    return excess.clamp(min=0.0).sum(1)
 
 
 @register("reward")
