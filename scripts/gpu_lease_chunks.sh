@@ -13,15 +13,11 @@ C=scripts/gpu_train_chunk.sh
 seed() { mkdir -p "/tmp/runs/$2" && cp -r "checkpoints/$1" "/tmp/runs/$2/g0"; }  # <checkpoint> <runs subdir>
 seed flip_cpu_s1 flip
 seed flip_cpu_s1 flip_imi/flip
-seed flip_cpu_s1 flip_term/flip
 seed jump_gpu jump
 seed kip_up_gpu kip_up
 seed three_point_turn_gpu turn_b/three_point_turn
 seed steerable_wheelie_cpu steerable_wheelie
 WARP_CACHE_PATH=/tmp/wc1 bash $C "$S" flip last sim.device=cuda env.num_envs=4096 > /tmp/c1.log 2>&1 &
-WARP_CACHE_PATH=/tmp/wc2 CHUNK_NAME=flip_term bash $C "$S" flip last sim.device=cuda env.num_envs=4096 \
-  "+env.rewards.termination={func: is_terminated, weight: -500.0}" \
-  "+env.rewards.motor_effort_excess={func: motor_effort_excess, weight: -1.0}" > /tmp/c2.log 2>&1 &  # docs/imitation_tasks.md
 WARP_CACHE_PATH=/tmp/wc8 CHUNK_NAME=flip_imi bash $C "$S" flip last sim.device=cuda env.num_envs=4096 \
   env.commands.phase.params.reference=assets/references/flip_imi1.npz > /tmp/c8.log 2>&1 &  # IMI round 1 (docs)
 WARP_CACHE_PATH=/tmp/wc3 bash $C "$S" jump last > /tmp/c3.log 2>&1 &

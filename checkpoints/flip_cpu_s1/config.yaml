@@ -230,6 +230,15 @@ env:
       params:
         joint: q_n
         margin: -0.02
+    motor_effort_excess:
+      func: motor_effort_excess
+      weight: -1.0
+      params:
+        ratio: 1.0
+        reference: stall
+    termination:
+      func: is_terminated
+      weight: -500.0
   terminations:
     time_out:
       func: time_out
@@ -439,12 +448,12 @@ env:
       func: termination_after
       params:
         term: joint_power
-        after_iteration: 5000
+        after_iteration: 2525
     wheel_impact:
       func: termination_after
       params:
         term: wheel_impact
-        after_iteration: 5000
+        after_iteration: 2525
     action_rate_w:
       func: reward_weight_after_success
       params:
@@ -473,7 +482,7 @@ agent:
   seed: 42
   num_steps_per_env: 24
   max_iterations: 3000
-  save_interval: 50
+  save_interval: 25
   experiment_name: flip
   obs_groups:
     actor:
