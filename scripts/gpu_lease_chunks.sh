@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # The training call of a device lease: install the staged site (.ds3, after three calls that copied .ds0-.ds2 to
 # /tmp/dw), then resume the kept checkpoints side by side on one GPU, each a scripts/gpu_train_chunk.sh chunk of
-# S seconds, and bundle each chunk's results into $OUT/<name>.tgz (at most 8 files come back: 8 chunks here).
+# S seconds, and bundle each chunk's results into $OUT/<name>.tgz (at most 8 files come back: 7 chunks here).
 # Usage (device call with carry [".ds3"]): S=470 bash scripts/gpu_lease_chunks.sh
 # Import each one here: scripts/import_gpu_run.sh <files_at>/<name>.tgz logs/gpu<N>/<name>
 set -uo pipefail

@@ -15,6 +15,7 @@ from typing import TYPE_CHECKING, Any
 import torch
 import yaml
 
+from umv_lab.config.loader import read_run_config
 from umv_lab.envs.factory import make_env
 from umv_lab.rl.checkpoints import checkpoints, load_latest_readable
 from umv_lab.rl.distributed import DistInfo, barrier, broadcast_object, device_for_rank, init_process_group
@@ -100,8 +101,6 @@ def new_run_dir(cfg: dict[str, Any]) -> Path:
 
 def saved_observations(run_dir: Path) -> dict[str, Any] | None:
     """A run directory's observation groups and ``agent.obs_groups`` as saved (None without a config.yaml)."""
-    from umv_lab.config.loader import read_run_config
-
     path = run_dir / "config.yaml"
     if not path.is_file():
         return None
