@@ -1,25 +1,32 @@
 #!/usr/bin/env bash
 # The training call of a device lease: install the staged site (.ds3, after three calls that copied .ds0-.ds2 to
 # /tmp/dw), then resume the kept checkpoints side by side on one GPU, each a scripts/gpu_train_chunk.sh chunk of
-# S seconds, and bundle each chunk's results into $OUT/<name>.tgz (at most 8 files come back: 7 chunks here).
+# S seconds, and bundle each chunk's results into $OUT/<name>.tgz (at most 8 files come back: 8 chunks here).
 # Usage (device call with carry [".ds3"]): S=470 bash scripts/gpu_lease_chunks.sh
 # Import each one here: scripts/import_gpu_run.sh <files_at>/<name>.tgz logs/gpu<N>/<name>
+# Called again on the same warm machine (carry nothing), it skips the install and the seeding and goes on from the
+# runs under /tmp/runs.
 set -uo pipefail
-bash .ds3/device-install.sh > /tmp/install.log 2>&1 || { tail -5 /tmp/install.log; exit 2; }
+if [ ! -d /tmp/site/warp ]; then
+  bash .ds3/device-install.sh > /tmp/install.log 2>&1 || { tail -5 /tmp/install.log; exit 2; }
+fi
 tail -1 /tmp/install.log
 export PYTHONPATH=/tmp/site:$PWD PYTHONUNBUFFERED=1 GIT_PYTHON_REFRESH=quiet CHUNK_BUNDLE=1
 S=${S:-470}
 C=scripts/gpu_train_chunk.sh
-seed() { mkdir -p "/tmp/runs/$2" && cp -r "checkpoints/$1" "/tmp/runs/$2/g0"; }  # <checkpoint> <runs subdir>
+seed() { [ -d "/tmp/runs/$2/g0" ] || { mkdir -p "/tmp/runs/$2" && cp -r "checkpoints/$1" "/tmp/runs/$2/g0"; }; }  # <ckpt> <subdir>
 seed flip_cpu_s1 flip
 seed flip_cpu_s1 flip_imi/flip
+seed flip_cpu_s1 flip_ori/flip
 seed jump_gpu jump
 seed kip_up_gpu kip_up
 seed three_point_turn_gpu turn_b/three_point_turn
 seed steerable_wheelie_cpu steerable_wheelie
 WARP_CACHE_PATH=/tmp/wc1 bash $C "$S" flip last sim.device=cuda env.num_envs=4096 > /tmp/c1.log 2>&1 &
 WARP_CACHE_PATH=/tmp/wc8 CHUNK_NAME=flip_imi bash $C "$S" flip last sim.device=cuda env.num_envs=4096 \
-  env.commands.phase.params.reference=assets/references/flip_imi1.npz > /tmp/c8.log 2>&1 &  # IMI round 1 (docs)
+  env.commands.phase.params.reference=assets/references/flip_imi2.npz > /tmp/c8.log 2>&1 &  # IMI: K-2999's own rollout (docs)
+WARP_CACHE_PATH=/tmp/wc9 CHUNK_NAME=flip_ori bash $C "$S" flip last sim.device=cuda env.num_envs=4096 \
+  env.rewards.ref_orientation.params.sigma=0.5 > /tmp/c9.log 2>&1 &  # a sharper heading kernel (docs: run M)
 WARP_CACHE_PATH=/tmp/wc3 bash $C "$S" jump last > /tmp/c3.log 2>&1 &
 WARP_CACHE_PATH=/tmp/wc4 bash $C "$S" kip_up last > /tmp/c4.log 2>&1 &
 WARP_CACHE_PATH=/tmp/wc7 CHUNK_NAME=jump_s1 bash $C "$S" jump - \

@@ -149,6 +149,25 @@ def test_tracking_rewards_peak_on_the_reference_and_deviations_terminate(flip_en
     assert error[during, [0, 2, 4, 5]].abs().max() < 1e-4
 
 
+
+def test_com_offset_observation_reads_the_offsets_drawn_for_the_named_links(flip_env):
+    """The privileged ``com_offset`` critic term: the offsets ``set_com_offset`` gave the masked worlds, in the order
+    of the named links; the other worlds keep theirs."""
+    from umv_lab.mdp.observations import com_offset
+
+    env = flip_env
+    saved = env.randomizer.com_offset.clone()
+    n_b = env.sim.layout.bodies_per_world
+    before = com_offset(env, bodies=["head", "bike"]).clone()
+    offset = torch.linspace(-0.02, 0.02, N * n_b * 3).view(N, n_b, 3)
+    mask = torch.arange(N) % 2 == 0
+    env.randomizer.set_com_offset(mask, offset)
+    got = com_offset(env, bodies=["head", "bike"])
+    head, bike = env.robot.body_index("head"), env.robot.body_index("bike")
+    torch.testing.assert_close(got[mask], torch.cat((offset[:, head], offset[:, bike]), 1)[mask], atol=1e-6, rtol=0)
+    torch.testing.assert_close(got[~mask], before[~mask], atol=1e-6, rtol=0)
+    env.randomizer.set_com_offset(_all(), saved)
+
 class _Boxes:
     """The part of ``sim.obstacles`` that ``reference_table`` uses, recording what it was given."""
 

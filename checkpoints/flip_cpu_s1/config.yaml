@@ -130,6 +130,16 @@ env:
           func: base_lin_vel
         reference_error:
           func: reference_error
+        com_offset:
+          func: com_offset
+          params:
+            bodies:
+            - bike
+            - neck
+            - head
+            - fork
+            - front_wheel
+            - rear_wheel
   rewards:
     ref_position:
       func: reference_position_exp
@@ -481,7 +491,7 @@ env:
 agent:
   seed: 42
   num_steps_per_env: 24
-  max_iterations: 3000
+  max_iterations: 15000
   save_interval: 25
   experiment_name: flip
   obs_groups:

@@ -41,3 +41,8 @@ def actuator_columns(env: Any, joints: list | tuple) -> torch.Tensor:
 def contact_columns(env: Any, bodies: list | tuple) -> torch.Tensor:
     """Columns of ``bodies`` in ``env.sim.contacts.peak``."""
     return cached_tensor(env, ("contact", *bodies), lambda: [env.sim.contacts.column(b) for b in bodies])
+
+
+def body_columns(env: Any, bodies: list | tuple) -> torch.Tensor:
+    """Indices of ``bodies`` within a world (the order of ``env.sim.layout.body_names``)."""
+    return cached_tensor(env, ("body", *bodies), lambda: [env.robot.body_index(b) for b in bodies])

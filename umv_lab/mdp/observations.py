@@ -7,6 +7,7 @@ from typing import Any
 import torch
 
 from umv_lab.managers.registry import register
+from umv_lab.mdp.indexing import body_columns
 
 
 @register("observation")
@@ -55,3 +56,10 @@ def generated_command(env: Any, command: str) -> torch.Tensor:
 def base_height(env: Any) -> torch.Tensor:
     """Bike height above the world ground plane ``(N, 1)``."""
     return env.robot.root_pos[:, 2:3]
+
+
+@register("observation")
+def com_offset(env: Any, bodies: list) -> torch.Tensor:
+    """``(N, 3 x len(bodies))`` [m]: the Table S8(A) centre-of-mass offsets of ``bodies`` in their link frames, a
+    privileged (critic) term: the offsets are drawn at reset and no sensor sees them."""
+    return env.randomizer.com_offset[:, body_columns(env, bodies)].flatten(1)

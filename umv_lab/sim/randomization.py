@@ -65,6 +65,11 @@ class PhysicsRandomizer:
         self._inv_inertia.copy_(_where(env_mask, torch.linalg.inv_ex(inertia).inverse, self._inv_inertia))
         self.sim.notify_inertial()
 
+    @property
+    def com_offset(self) -> torch.Tensor:
+        """``(N, B, 3)`` [m]: each link's centre of mass from its nominal position (what ``set_com_offset`` drew)."""
+        return self._com - self.nominal_com
+
     def set_com_offset(self, env_mask: torch.Tensor, offset: torch.Tensor) -> None:
         """Shift link centres of mass by ``offset (N, B, 3)`` [m] from their nominal positions."""
         self._com.copy_(_where(env_mask, self.nominal_com + offset, self._com))
