@@ -149,7 +149,6 @@ def test_tracking_rewards_peak_on_the_reference_and_deviations_terminate(flip_en
     assert error[during, [0, 2, 4, 5]].abs().max() < 1e-4
 
 
-
 def test_com_offset_observation_reads_the_offsets_drawn_for_the_named_links(flip_env):
     """The privileged ``com_offset`` critic term: the offsets ``set_com_offset`` gave the masked worlds, in the order
     of the named links; the other worlds keep theirs."""
@@ -167,6 +166,7 @@ def test_com_offset_observation_reads_the_offsets_drawn_for_the_named_links(flip
     torch.testing.assert_close(got[mask], torch.cat((offset[:, head], offset[:, bike]), 1)[mask], atol=1e-6, rtol=0)
     torch.testing.assert_close(got[~mask], before[~mask], atol=1e-6, rtol=0)
     env.randomizer.set_com_offset(_all(), saved)
+
 
 class _Boxes:
     """The part of ``sim.obstacles`` that ``reference_table`` uses, recording what it was given."""
