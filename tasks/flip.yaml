@@ -54,6 +54,10 @@ env:
         # drift towards the deviation terminations (flip 0.24 -> 0.55 of 500 with every term on, beside 0.28
         # without it, 375 CPU iterations each: docs/imitation_tasks.md "The critic sees the reference error")
         reference_error:  {func: reference_error}
+        # not in S1(C): the Table S8(A) CoM offsets drawn at reset, 3 per link (the head's lateral one yaws the flip off
+        # the reference's line; with it 0.60 -> 0.71 of 500 in 132 CPU iterations, the run without it 0.60:
+        # docs/imitation_tasks.md "The leash is the head's CoM offset")
+        com_offset:       {func: com_offset, params: {bodies: [bike, neck, head, fork, front_wheel, rear_wheel]}}
 
   rewards:                      # Table S7; weights multiply value * dt (Isaac Lab convention)
     # (A) imitation, while phi < 1. "exp(||p - p_ref||^2)" read with the minus sign; sigma 1 as printed (no sigma)
@@ -77,6 +81,11 @@ env:
     # I(q outside its range); margin -0.02: a joint resting on its soft stop sinks up to 0.01 rad past it (measured)
     head_limits:      {func: joint_out_of_limits, weight: -1.0, params: {joint: q_h, margin: -0.02}}
     neck_limits:      {func: joint_out_of_limits, weight: -1.0, params: {joint: q_n, margin: -0.02}}
+    # not in S7: after the reference the (B) set pays less than nothing, and a policy learnt to end its episodes by
+    # pressing the neck into its stop past the effort limit; these two make an ending cost (no evaluated episode ends
+    # on motor_effort with them: docs/imitation_tasks.md "Ending the episode paid")
+    motor_effort_excess: {func: motor_effort_excess, weight: -1.0, params: {ratio: 1.0, reference: stall}}
+    termination:      {func: is_terminated, weight: -500.0}
 
   terminations:                 # Table S9, column "Motion Imitation"; Table S10 switches in curricula/imitation.yaml
     time_out:         {func: time_out, time_out: true}
@@ -89,7 +98,10 @@ env:
     motor_effort:     {func: motor_effort_limit, params: {ratio: 2.0, reference: stall}, enabled: false}  # (c) after 1000 it; 2x as jump
     joint_power:      {func: mechanical_power_limit, params: {limit: 5000.0}, enabled: false}        # (c) after 5000 it; 5 kW not in the paper
     wheel_impact:     {func: wheel_contact_force_limit, params: {threshold: 3500.0}, enabled: false}  # (d) after 5000 it; as jump
-    ref_position:     {func: reference_position_deviation, params: {limit: 0.5}}                     # (d) m, while phi < 1
+    # (d) m, while phi < 1: the height only, as mjlab's motion tracking (bad_ref_pos_z_only, 0.25 m); the actor sees
+    # neither its position nor its heading (S1), and 3-D at 0.5 m ended flips that land 0.5 m to the side: 0.75 of
+    # 500 against 0.98 without it (docs/imitation_tasks.md "What the leash measures")
+    ref_position:     {func: reference_position_deviation, params: {limit: 0.25, axes: [z]}}
     ref_orientation:  {func: reference_orientation_deviation, params: {limit: 1.0}}                  # (d) rad, while phi < 1
 
   events:                       # Table S8, column "Motion Imitation"

@@ -139,6 +139,9 @@ def test_tracking_rewards_peak_on_the_reference_and_deviations_terminate(flip_en
     assert post[:6].eq(0).all()
     deviated = terminations.reference_position_deviation(env, limit=0.5)
     assert deviated.tolist() == [False, False, True, False, False, False, False, False]  # not after phi = 1
+    # measured along named axes: the sideways shift counts along y, not along the height
+    assert terminations.reference_position_deviation(env, limit=0.5, axes=["y"]).tolist() == deviated.tolist()
+    assert not terminations.reference_position_deviation(env, limit=0.25, axes=["z"]).any()
     turned = terminations.reference_orientation_deviation(env, limit=1.0)
     assert turned.tolist() == [False, False, False, False, True, False, False, False]
     # the critic's reference error: the shift along y, the roll about the reference's own (mid-flip) x axis
@@ -165,6 +168,25 @@ def test_com_offset_observation_reads_the_offsets_drawn_for_the_named_links(flip
     head, bike = env.robot.body_index("head"), env.robot.body_index("bike")
     torch.testing.assert_close(got[mask], torch.cat((offset[:, head], offset[:, bike]), 1)[mask], atol=1e-6, rtol=0)
     torch.testing.assert_close(got[~mask], before[~mask], atol=1e-6, rtol=0)
+    env.randomizer.set_com_offset(_all(), saved)
+
+
+def test_randomize_com_keeps_only_the_named_links_and_axes(flip_env):
+    """``randomize_com`` with ``bodies``/``axes``: the head's y offset drawn within the range, every other link and
+    axis at its nominal CoM; an unknown link is refused with the valid names."""
+    from umv_lab.mdp.events import randomize_com
+
+    env = flip_env
+    saved = env.randomizer.com_offset.clone()
+    randomize_com(env, _all(), offset=[-0.02, 0.02], bodies=["head"], axes=["y"])
+    got = env.randomizer.com_offset
+    head = env.robot.body_index("head")
+    assert got[:, head, 1].abs().max() <= 0.02 + 1e-6 and got[:, head, 1].abs().min() > 0.0
+    others = torch.ones_like(got, dtype=torch.bool)
+    others[:, head, 1] = False
+    assert got[others].abs().max() < 1e-6
+    with pytest.raises(ValueError, match="links are"):
+        randomize_com(env, _all(), offset=[-0.02, 0.02], bodies=["helmet"])
     env.randomizer.set_com_offset(_all(), saved)
 
 

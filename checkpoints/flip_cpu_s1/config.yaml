@@ -302,7 +302,9 @@ env:
     ref_position:
       func: reference_position_deviation
       params:
-        limit: 0.5
+        limit: 0.25
+        axes:
+        - z
     ref_orientation:
       func: reference_orientation_deviation
       params:

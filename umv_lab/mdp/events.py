@@ -11,6 +11,7 @@ from typing import Any
 import torch
 
 from umv_lab.managers.registry import register
+from umv_lab.mdp.indexing import cached_tensor
 from umv_lab.mdp.sampling import uniform, uniform_columns
 from umv_lab.robot import params as robot_params
 from umv_lab.utils.math import quat_from_euler_xyz, quat_rotate
@@ -95,10 +96,29 @@ def randomize_mass(env: Any, env_mask: torch.Tensor, scale: list) -> None:
 
 
 @register("event")
-def randomize_com(env: Any, env_mask: torch.Tensor, offset: list) -> None:
-    """Offset [m] of every link's centre of mass, per axis."""
+def randomize_com(
+    env: Any, env_mask: torch.Tensor, offset: list, bodies: list | None = None, axes: list | None = None
+) -> None:
+    """Offset [m] of each link's centre of mass, per axis, from ``U[offset]`` (Table S8(A): "center of mass
+    coordinates of each link"). ``bodies`` (link names) and ``axes`` (of ``x, y, z``, link frame) keep the offsets
+    of those only, the others at their nominal CoM: a probe of which offsets matter, not a training reading."""
     n_b = env.sim.layout.bodies_per_world
-    env.randomizer.set_com_offset(env_mask, uniform(env.num_envs, offset, env.device, (n_b, 3)))
+    drawn = uniform(env.num_envs, offset, env.device, (n_b, 3))
+    if bodies is not None or axes is not None:
+        drawn = drawn * _com_mask(env, bodies, axes)
+    env.randomizer.set_com_offset(env_mask, drawn)
+
+
+def _com_mask(env: Any, bodies: list | None, axes: list | None) -> torch.Tensor:
+    """``(B, 3)`` ones at the named links' named axes (all links / axes where ``None``), zeros elsewhere."""
+    names = env.sim.layout.body_names
+    unknown = sorted(set(bodies or []) - set(names)) + sorted(set(axes or []) - {"x", "y", "z"})
+    if unknown:
+        raise ValueError(f"randomize_com: unknown {unknown}; links are {list(names)}, axes x, y, z")
+    rows = [b in bodies if bodies is not None else True for b in names]
+    cols = [a in axes if axes is not None else True for a in "xyz"]
+    key = ("com_mask", tuple(bodies or ()), tuple(axes or ()), bodies is None, axes is None)
+    return cached_tensor(env, key, lambda: [[float(r and c) for c in cols] for r in rows], dtype=torch.float32)
 
 
 @register("event")

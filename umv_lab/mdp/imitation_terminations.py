@@ -10,15 +10,29 @@ import torch
 
 from umv_lab.managers.registry import register
 from umv_lab.mdp.imitation import imitation_state
+from umv_lab.mdp.indexing import cached_tensor
 from umv_lab.utils.math import quat_angle_between
 
 
 @register("termination")
-def reference_position_deviation(env: Any, limit: float = 0.5) -> torch.Tensor:
-    """The base more than ``limit`` [m] from the reference's base position while the phase is below 1."""
+def reference_position_deviation(env: Any, limit: float = 0.5, axes: list | None = None) -> torch.Tensor:
+    """The base more than ``limit`` [m] from the reference's base position while the phase is below 1; ``axes``
+    (of the world's ``x, y, z``) measures the distance along those only (``[z]``: the height, as mjlab's tracking
+    task ``bad_ref_pos_z_only``)."""
     state = imitation_state(env)
-    err = torch.linalg.vector_norm(env.robot.root_pos - state.reference().pos, dim=1)
+    offset = env.robot.root_pos - state.reference().pos
+    if axes is not None:
+        offset = offset[:, _world_axes(env, axes)]
+    err = torch.linalg.vector_norm(offset, dim=1)
     return (err > limit) & (state.current_phase() < 1.0)
+
+
+def _world_axes(env: Any, axes: list) -> torch.Tensor:
+    """Columns of the named world axes (``x, y, z``) of a position."""
+    unknown = [a for a in axes if a not in ("x", "y", "z")]
+    if unknown or not axes:
+        raise ValueError(f"reference_position_deviation: axes {list(axes)}; choose from x, y, z")
+    return cached_tensor(env, ("world_axes", *axes), lambda: ["xyz".index(a) for a in axes])
 
 
 @register("termination")
