@@ -11,7 +11,7 @@ from typing import Any
 import torch
 
 from umv_lab.managers.registry import register
-from umv_lab.mdp.indexing import cached_tensor
+from umv_lab.mdp.indexing import axis_indices, cached_tensor
 from umv_lab.mdp.sampling import uniform, uniform_columns
 from umv_lab.robot import params as robot_params
 from umv_lab.utils.math import quat_from_euler_xyz, quat_rotate
@@ -112,11 +112,11 @@ def randomize_com(
 def _com_mask(env: Any, bodies: list | None, axes: list | None) -> torch.Tensor:
     """``(B, 3)`` ones at the named links' named axes (all links / axes where ``None``), zeros elsewhere."""
     names = env.sim.layout.body_names
-    unknown = sorted(set(bodies or []) - set(names)) + sorted(set(axes or []) - {"x", "y", "z"})
+    unknown = sorted(set(bodies or []) - set(names))
     if unknown:
-        raise ValueError(f"randomize_com: unknown {unknown}; links are {list(names)}, axes x, y, z")
+        raise ValueError(f"randomize_com: unknown links {unknown}; links are {list(names)}")
     rows = [b in bodies if bodies is not None else True for b in names]
-    cols = [a in axes if axes is not None else True for a in "xyz"]
+    cols = [True] * 3 if axes is None else [i in axis_indices(axes) for i in range(3)]
     key = ("com_mask", tuple(bodies or ()), tuple(axes or ()), bodies is None, axes is None)
     return cached_tensor(env, key, lambda: [[float(r and c) for c in cols] for r in rows], dtype=torch.float32)
 

@@ -10,7 +10,7 @@ import torch
 
 from umv_lab.managers.registry import register
 from umv_lab.mdp.imitation import imitation_state
-from umv_lab.mdp.indexing import cached_tensor
+from umv_lab.mdp.indexing import axis_columns
 from umv_lab.utils.math import quat_angle_between
 
 
@@ -22,17 +22,9 @@ def reference_position_deviation(env: Any, limit: float = 0.5, axes: list | None
     state = imitation_state(env)
     offset = env.robot.root_pos - state.reference().pos
     if axes is not None:
-        offset = offset[:, _world_axes(env, axes)]
+        offset = offset[:, axis_columns(env, axes)]
     err = torch.linalg.vector_norm(offset, dim=1)
     return (err > limit) & (state.current_phase() < 1.0)
-
-
-def _world_axes(env: Any, axes: list) -> torch.Tensor:
-    """Columns of the named world axes (``x, y, z``) of a position."""
-    unknown = [a for a in axes if a not in ("x", "y", "z")]
-    if unknown or not axes:
-        raise ValueError(f"reference_position_deviation: axes {list(axes)}; choose from x, y, z")
-    return cached_tensor(env, ("world_axes", *axes), lambda: ["xyz".index(a) for a in axes])
 
 
 @register("termination")

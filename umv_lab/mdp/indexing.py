@@ -46,3 +46,16 @@ def contact_columns(env: Any, bodies: list | tuple) -> torch.Tensor:
 def body_columns(env: Any, bodies: list | tuple) -> torch.Tensor:
     """Indices of ``bodies`` within a world (the order of ``env.sim.layout.body_names``)."""
     return cached_tensor(env, ("body", *bodies), lambda: [env.robot.body_index(b) for b in bodies])
+
+
+def axis_indices(axes: list | tuple) -> list[int]:
+    """Positions of the named axes (of ``x, y, z``) in a 3-vector; ``ValueError`` for any other name or none."""
+    unknown = [a for a in axes if a not in ("x", "y", "z")]
+    if unknown or not axes:
+        raise ValueError(f"axes {list(axes)}: choose from x, y, z")
+    return ["xyz".index(a) for a in axes]
+
+
+def axis_columns(env: Any, axes: list | tuple) -> torch.Tensor:
+    """Columns of the named axes (``x, y, z``) of a position or offset."""
+    return cached_tensor(env, ("axis", *axes), lambda: axis_indices(axes))
