@@ -17,18 +17,17 @@ C=scripts/gpu_train_chunk.sh
 seed() { [ -d "/tmp/runs/$2/g0" ] || { mkdir -p "/tmp/runs/$2" && cp -r "checkpoints/$1" "/tmp/runs/$2/g0"; }; }  # <ckpt> <subdir>
 seed flip_cpu_s1 flip
 seed flip_cpu_s1 flip_imi/flip
-seed flip_cpu_s1 flip_ori/flip
+seed flip_cpu_s1 flip_ent0/flip
 seed jump_gpu jump
 seed kip_up_gpu kip_up
 seed three_point_turn_gpu turn_b/three_point_turn
 seed steerable_wheelie_cpu steerable_wheelie
-# the kept flip was trained with the 3-D 0.5 m leash; the task's is now the height's, 0.25 m (docs/imitation_tasks.md)
-LEASH=(env.terminations.ref_position.params.limit=0.25 "+env.terminations.ref_position.params.axes=[z]")
-WARP_CACHE_PATH=/tmp/wc1 bash $C "$S" flip last sim.device=cuda env.num_envs=4096 "${LEASH[@]}" > /tmp/c1.log 2>&1 &
-WARP_CACHE_PATH=/tmp/wc8 CHUNK_NAME=flip_imi bash $C "$S" flip last sim.device=cuda env.num_envs=4096 "${LEASH[@]}" \
+# the kept flip's config carries the task's leash: the height, 0.25 m, and the tilt, 1 rad (docs/imitation_tasks.md)
+WARP_CACHE_PATH=/tmp/wc1 bash $C "$S" flip last sim.device=cuda env.num_envs=4096 > /tmp/c1.log 2>&1 &
+WARP_CACHE_PATH=/tmp/wc8 CHUNK_NAME=flip_imi bash $C "$S" flip last sim.device=cuda env.num_envs=4096 \
   env.commands.phase.params.reference=assets/references/flip_imi2.npz > /tmp/c8.log 2>&1 &  # IMI: K-2999's own rollout (docs)
-WARP_CACHE_PATH=/tmp/wc9 CHUNK_NAME=flip_ori bash $C "$S" flip last sim.device=cuda env.num_envs=4096 "${LEASH[@]}" \
-  env.rewards.ref_orientation.params.sigma=0.5 > /tmp/c9.log 2>&1 &  # a sharper heading kernel (docs: run M)
+WARP_CACHE_PATH=/tmp/wc9 CHUNK_NAME=flip_ent0 bash $C "$S" flip last sim.device=cuda env.num_envs=4096 \
+  agent.algorithm.entropy_coef=0.0 > /tmp/c9.log 2>&1 &  # no entropy bonus: the CPU runs' action noise grew (docs: run Q)
 WARP_CACHE_PATH=/tmp/wc3 bash $C "$S" jump last > /tmp/c3.log 2>&1 &
 WARP_CACHE_PATH=/tmp/wc4 bash $C "$S" kip_up last > /tmp/c4.log 2>&1 &
 WARP_CACHE_PATH=/tmp/wc7 CHUNK_NAME=jump_s1 bash $C "$S" jump - \

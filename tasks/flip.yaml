@@ -98,11 +98,13 @@ env:
     motor_effort:     {func: motor_effort_limit, params: {ratio: 2.0, reference: stall}, enabled: false}  # (c) after 1000 it; 2x as jump
     joint_power:      {func: mechanical_power_limit, params: {limit: 5000.0}, enabled: false}        # (c) after 5000 it; 5 kW not in the paper
     wheel_impact:     {func: wheel_contact_force_limit, params: {threshold: 3500.0}, enabled: false}  # (d) after 5000 it; as jump
-    # (d) m, while phi < 1: the height only, as mjlab's motion tracking (bad_ref_pos_z_only, 0.25 m); the actor sees
-    # neither its position nor its heading (S1), and 3-D at 0.5 m ended flips that land 0.5 m to the side: 0.75 of
-    # 500 against 0.98 without it (docs/imitation_tasks.md "What the leash measures")
+    # (d) while phi < 1, as mjlab's motion tracking: the height only (bad_ref_pos_z_only, 0.25 m) and the tilt only
+    # (bad_ref_ori compares projected gravity), 1 rad. The actor sees neither its position nor its heading (S1):
+    # 3-D at 0.5 m ended flips that land 0.5 m to the side (0.75 of 500 against 0.98 without it), and every
+    # orientation ending of the kept flip was a heading drift after landing with < 0.4 rad of tilt
+    # (docs/imitation_tasks.md "What the leash measures")
     ref_position:     {func: reference_position_deviation, params: {limit: 0.25, axes: [z]}}
-    ref_orientation:  {func: reference_orientation_deviation, params: {limit: 1.0}}                  # (d) rad, while phi < 1
+    ref_orientation:  {func: reference_orientation_deviation, params: {limit: 1.0, measure: tilt}}
 
   events:                       # Table S8, column "Motion Imitation"
     friction:         {func: randomize_friction, mode: reset, params: {range: [0.6, 1.6]}}           # S8(A)

@@ -102,13 +102,17 @@ def test_success_counts_the_finished_episodes_start_not_the_next_draw(flip_env):
     state.absolute_ratio = None
 
 
-def _place(env, phase: torch.Tensor, shift: torch.Tensor, tilt: torch.Tensor, dq_h: torch.Tensor) -> None:
+def _place(
+    env, phase: torch.Tensor, shift: torch.Tensor, tilt: torch.Tensor, dq_h: torch.Tensor, heading: float = 0.0
+) -> None:
     """Robots exactly on the reference at ``phase`` (its current-phase convention), moved by ``shift`` [m] along
-    y, tilted by ``tilt`` [rad] of roll and with q_h off by ``dq_h``."""
+    y, tilted by ``tilt`` [rad] of roll, turned by ``heading`` [rad] about the world's z and with q_h off by
+    ``dq_h``."""
     state = imitation_state(env)
     ref = state.track.sample(phase)
     zero = torch.zeros_like(tilt)
     quat = quat_mul(ref.quat, quat_from_euler_xyz(tilt, zero, zero))
+    quat = quat_mul(quat_from_euler_xyz(zero, zero, torch.full_like(tilt, heading)), quat)
     q = ref.joint_pos.clone()
     q[:, env.robot.joint_index("q_h")] += dq_h
     pos = ref.pos + torch.stack((zero, shift, zero), 1)
@@ -150,6 +154,22 @@ def test_tracking_rewards_peak_on_the_reference_and_deviations_terminate(flip_en
     torch.testing.assert_close(error[during, 1], shift[during], atol=1e-4, rtol=0)
     torch.testing.assert_close(error[during, 3], tilt[during], atol=1e-4, rtol=0)
     assert error[during, [0, 2, 4, 5]].abs().max() < 1e-4
+
+
+def test_orientation_deviation_by_tilt_ignores_the_heading(flip_env):
+    """``measure: tilt`` ends on the base's tilt away from the reference's, not on a turn about the world's z
+    (mid-flip too, where the base is pitched far from upright); ``rotation`` ends on both."""
+    env = flip_env
+    phase = torch.tensor([0.3, 0.3, 0.3, 0.3, 0.6, 0.6, 1.2, 1.2])
+    tilt = torch.tensor([0.0, 0.0, 0.0, 0.8, 1.1, 0.0, 0.0, 0.0])
+    zero = torch.zeros(8)
+    _place(env, phase, zero, tilt, zero, heading=1.2)
+    rotation = terminations.reference_orientation_deviation(env, limit=1.0)
+    by_tilt = terminations.reference_orientation_deviation(env, limit=1.0, measure="tilt")
+    assert rotation.tolist() == [True, True, True, True, True, True, False, False]  # not after phi = 1
+    assert by_tilt.tolist() == [False, False, False, False, True, False, False, False]
+    with pytest.raises(ValueError, match="valid: rotation, tilt"):
+        terminations.reference_orientation_deviation(env, measure="yaw")
 
 
 def test_com_offset_observation_reads_the_offsets_drawn_for_the_named_links(flip_env):

@@ -309,6 +309,7 @@ env:
       func: reference_orientation_deviation
       params:
         limit: 1.0
+        measure: tilt
   events:
     friction:
       func: randomize_friction

@@ -11,7 +11,7 @@ import torch
 from umv_lab.managers.registry import register
 from umv_lab.mdp.imitation import imitation_state
 from umv_lab.mdp.indexing import axis_columns
-from umv_lab.utils.math import quat_angle_between
+from umv_lab.utils.math import quat_angle_between, tilt_between
 
 
 @register("termination")
@@ -28,10 +28,18 @@ def reference_position_deviation(env: Any, limit: float = 0.5, axes: list | None
 
 
 @register("termination")
-def reference_orientation_deviation(env: Any, limit: float = 1.0) -> torch.Tensor:
-    """The base orientation more than ``limit`` [rad] from the reference's while the phase is below 1."""
+def reference_orientation_deviation(env: Any, limit: float = 1.0, measure: str = "rotation") -> torch.Tensor:
+    """The base orientation more than ``limit`` [rad] from the reference's while the phase is below 1. ``measure``
+    ``rotation``: the whole relative rotation; ``tilt``: the angle between the gravity directions seen in the two
+    base frames, blind to the heading (as mjlab's tracking task ``bad_ref_ori`` compares projected gravity)."""
     state = imitation_state(env)
-    angle = quat_angle_between(env.robot.root_quat, state.reference().quat)
+    reference = state.reference().quat
+    if measure == "rotation":
+        angle = quat_angle_between(env.robot.root_quat, reference)
+    elif measure == "tilt":
+        angle = tilt_between(env.robot.root_quat, reference)
+    else:
+        raise ValueError(f"reference_orientation_deviation: unknown measure {measure!r}; valid: rotation, tilt")
     return (angle > limit) & (state.current_phase() < 1.0)
 
 

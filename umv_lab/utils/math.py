@@ -73,6 +73,15 @@ def quat_angle_between(a: torch.Tensor, b: torch.Tensor) -> torch.Tensor:
     return 2.0 * torch.acos(dot)
 
 
+def tilt_between(a: torch.Tensor, b: torch.Tensor) -> torch.Tensor:
+    """Angle in ``[0, pi]`` between the world's vertical seen in the frames of unit quaternions ``a`` and ``b``
+    ``(N, 4)``: their relative rotation without its heading (a turn about the world's z leaves it unchanged)."""
+    up = torch.zeros_like(a[:, :3])
+    up[:, 2] = 1.0
+    up_a, up_b = quat_rotate_inverse(a, up), quat_rotate_inverse(b, up)
+    return torch.atan2(torch.linalg.vector_norm(torch.cross(up_a, up_b, dim=1), dim=1), (up_a * up_b).sum(1))
+
+
 def rotation_vector(q: torch.Tensor) -> torch.Tensor:
     """Axis x angle ``(N, 3)`` of unit quaternions ``q (N, 4)`` xyzw, the angle in ``[0, pi]``."""
     q = torch.where(q[:, 3:4] < 0.0, -q, q)  # the short way round
