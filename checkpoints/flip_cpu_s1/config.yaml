@@ -22,7 +22,7 @@ sim:
   tyre_sections: 0
   tyre_profile_points: 0
 env:
-  num_envs: 256
+  num_envs: 512
   episode_length_s: 4.0
   compile: auto
   actions:
