@@ -11,7 +11,7 @@ import torch
 from umv_lab.managers.registry import register
 from umv_lab.mdp.imitation import imitation_state
 from umv_lab.mdp.indexing import axis_columns
-from umv_lab.utils.math import quat_angle_between, tilt_between
+from umv_lab.utils.math import quat_angle_between, quat_rotate_inverse, vector_angle
 
 
 @register("termination")
@@ -31,13 +31,15 @@ def reference_position_deviation(env: Any, limit: float = 0.5, axes: list | None
 def reference_orientation_deviation(env: Any, limit: float = 1.0, measure: str = "rotation") -> torch.Tensor:
     """The base orientation more than ``limit`` [rad] from the reference's while the phase is below 1. ``measure``
     ``rotation``: the whole relative rotation; ``tilt``: the angle between the gravity directions seen in the two
-    base frames, blind to the heading (as mjlab's tracking task ``bad_ref_ori`` compares projected gravity)."""
+    base frames, blind to a turn about the world's z (as mjlab's tracking task ``bad_ref_ori`` compares projected
+    gravity)."""
     state = imitation_state(env)
     reference = state.reference().quat
+    robot = env.robot
     if measure == "rotation":
-        angle = quat_angle_between(env.robot.root_quat, reference)
+        angle = quat_angle_between(robot.root_quat, reference)
     elif measure == "tilt":
-        angle = tilt_between(env.robot.root_quat, reference)
+        angle = vector_angle(robot.projected_gravity, quat_rotate_inverse(reference, robot.gravity_w))
     else:
         raise ValueError(f"reference_orientation_deviation: unknown measure {measure!r}; valid: rotation, tilt")
     return (angle > limit) & (state.current_phase() < 1.0)

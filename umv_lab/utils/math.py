@@ -73,13 +73,9 @@ def quat_angle_between(a: torch.Tensor, b: torch.Tensor) -> torch.Tensor:
     return 2.0 * torch.acos(dot)
 
 
-def tilt_between(a: torch.Tensor, b: torch.Tensor) -> torch.Tensor:
-    """Angle in ``[0, pi]`` between the world's vertical seen in the frames of unit quaternions ``a`` and ``b``
-    ``(N, 4)``: their relative rotation without its heading (a turn about the world's z leaves it unchanged)."""
-    up = torch.zeros_like(a[:, :3])
-    up[:, 2] = 1.0
-    up_a, up_b = quat_rotate_inverse(a, up), quat_rotate_inverse(b, up)
-    return torch.atan2(torch.linalg.vector_norm(torch.cross(up_a, up_b, dim=1), dim=1), (up_a * up_b).sum(1))
+def vector_angle(u: torch.Tensor, v: torch.Tensor) -> torch.Tensor:
+    """Angle in ``[0, pi]`` between the vectors ``u`` and ``v`` ``(N, 3)`` (atan2: exact near 0 and pi too)."""
+    return torch.atan2(torch.linalg.vector_norm(torch.cross(u, v, dim=1), dim=1), (u * v).sum(1))
 
 
 def rotation_vector(q: torch.Tensor) -> torch.Tensor:
