@@ -30,7 +30,8 @@ WARP_CACHE_PATH=/tmp/wc9 CHUNK_NAME=flip_ent0 bash $C "$S" flip last sim.device=
   agent.algorithm.entropy_coef=0.0 > /tmp/c9.log 2>&1 &  # no entropy bonus: the CPU runs' action noise grew (docs: run Q)
 WARP_CACHE_PATH=/tmp/wc3 bash $C "$S" jump last > /tmp/c3.log 2>&1 &
 WARP_CACHE_PATH=/tmp/wc4 bash $C "$S" kip_up last > /tmp/c4.log 2>&1 &
-WARP_CACHE_PATH=/tmp/wc7 CHUNK_NAME=jump_s1 bash $C "$S" jump - \
+s1=-; [ -d /tmp/runs/jump_s1/jump ] && s1=last  # a new run in the lease's first call, then the same run
+WARP_CACHE_PATH=/tmp/wc7 CHUNK_NAME=jump_s1 bash $C "$S" jump $s1 \
   "+env.actions.joints.params.scales={q_h: 1.0, q_n: 1.0}" > /tmp/c7.log 2>&1 &  # the flip's 1.0 (docs/jump_tasks.md)
 WARP_CACHE_PATH=/tmp/wc5 CHUNK_NAME=turn_b bash $C "$S" three_point_turn last \
   env.rewards.neck_near_zero.weight=0.0 > /tmp/c5.log 2>&1 &

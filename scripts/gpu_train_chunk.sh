@@ -18,7 +18,10 @@ if [ -n "$resume" ] && [ "$resume" != "-" ]; then
 else
   args=("task=$task" "sim.device=cuda" "run.logdir=$root" "$@")
 fi
-timeout -s INT "$secs" python3 -m umv_lab.cli.main train "${args[@]}" > "$out/train.log" 2>&1
+# the run stops itself (run.stop_after_s: a checkpoint at the first iteration end past it); the signal is a backstop
+# (on 2026-12-25 a third of the chunks stopped by `timeout -s INT` alone exited without their interrupt checkpoint)
+timeout -s INT -k 30 "$((secs + 30))" python3 -m umv_lab.cli.main train "${args[@]}" "run.stop_after_s=$((secs - 15))" \
+  > "$out/train.log" 2>&1
 echo "train exit code $?" | tee -a "$out/train.log"
 if [ -n "$resume" ] && [ "$resume" != "-" ]; then run=${resume%/}/; else run=$(ls -td "$root/$task"/*/ | head -1); fi
 echo "run dir: $run" | tee -a "$out/train.log"

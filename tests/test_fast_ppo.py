@@ -182,3 +182,25 @@ def test_graph_replay_driver_matches_the_eager_loop(monkeypatch):
             assert torch.equal(p, q), f"parameters differ after update {it}"
         assert torch.equal(eager.actor.obs_normalizer._std, driven.actor.obs_normalizer._std)
     assert driven._graphed is not None and driven._graphed.graph is not None, "the replay driver did not run"
+
+
+def test_loading_a_cpu_checkpoint_keeps_the_graphed_update_capturable():
+    """A checkpoint saved by an eager (CPU) run carries ``capturable=False`` in its optimizer groups; loading
+    it into a graphed run must not switch the graph off: the capture refuses a non-capturable Adam."""
+    init = _obs(torch.Generator().manual_seed(1))
+    cpu_run = FastPPO.construct_algorithm(init, _Env(), _cfg("umv_lab.rl.fast_ppo:FastPPO", 1e-3), "cpu")
+    _rollout_and_update(cpu_run, seed=5)
+    saved = copy.deepcopy(cpu_run.save())
+    assert all(group["capturable"] is False for group in saved["optimizer_state_dict"]["param_groups"])
+    graphed = FastPPO.construct_algorithm(init, _Env(), _cfg("umv_lab.rl.fast_ppo:FastPPO", 1e-3), "cpu")
+    graphed._use_graph = True  # as on a GPU (the capture itself needs one)
+    graphed.load(saved, None, strict=True)
+    groups = graphed.optimizer.param_groups
+    assert all(group["capturable"] is True for group in groups)
+    params = [p for group in groups for p in group["params"]]
+    for param in params:
+        step = graphed.optimizer.state[param]["step"]
+        assert step.dtype == torch.float32 and step.device == param.device
+    assert float(graphed._lr) == pytest.approx(cpu_run.learning_rate) and groups[0]["lr"] is graphed._lr
+    cpu_run.load(saved, None, strict=True)
+    assert all(group["capturable"] is False for group in cpu_run.optimizer.param_groups), "an eager run stays eager"

@@ -9,6 +9,7 @@ import torch
 import yaml
 
 from umv_lab.config.loader import available_tasks, compose_task, load_run_config
+from umv_lab.errors import ConfigError
 from umv_lab.rl.checkpoints import checkpoints
 from umv_lab.rl.train import train
 
@@ -67,3 +68,16 @@ def test_a_resumed_run_may_add_a_critic_term(tmp_path):
     assert after["actor_state_dict"]["mlp.0.weight"].shape == before["actor_state_dict"]["mlp.0.weight"].shape
     assert train(load_run_config([f"resume={run_dir}", "agent.max_iterations=4"])) == run_dir  # its config has it now
     assert [p.name for p in checkpoints(run_dir)][-1] == "model_3.pt"
+
+
+def test_a_wall_clock_limit_ends_the_run_with_a_checkpoint(tmp_path):
+    """``run.stop_after_s`` stops at the first iteration end past the limit, saves it, returns normally, and is
+    not written into the run's config (a later resume has no limit unless given one again)."""
+    cfg = _small("drive", tmp_path, iterations=50)
+    cfg["run"]["stop_after_s"] = 1e-6
+    run_dir = train(cfg)
+    assert [p.name for p in checkpoints(run_dir)] == ["model_0.pt"]
+    assert "stop_after_s" not in yaml.safe_load((run_dir / "config.yaml").read_text())["run"]
+    for bad in (0, -5, "soon"):
+        with pytest.raises(ConfigError, match="run.stop_after_s"):
+            train(load_run_config([f"resume={run_dir}", f"run.stop_after_s={bad}"]))

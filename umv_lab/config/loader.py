@@ -26,6 +26,7 @@ RUN_DEFAULTS: dict[str, Any] = {
     "logdir": str(LOGS_DIR),  # runs go to <logdir>/<task>/<time>
     "run_name": None,
     "checkpoint": None,  # for play/export/eval: a run dir or a model_*.pt
+    "stop_after_s": None,  # train: end with a checkpoint at the first iteration end this many seconds in
 }
 
 

@@ -208,12 +208,21 @@ class FastPPO(PPO):
         return {"value": value, "surrogate": surrogate_mean, "entropy": entropy_mean}
 
     def load(self, loaded_dict: dict, load_cfg: dict | None, strict: bool) -> bool:
-        """Load as rsl-rl does, then put the (possibly float) loaded learning rate back into the tensor."""
+        """Load as rsl-rl does, then put the (possibly float) loaded learning rate back into the tensor and
+        keep this run's ``capturable`` setting: ``load_state_dict`` takes the saved run's, and a checkpoint
+        written on the CPU would otherwise switch a GPU run's graphed update off (seen on an H200)."""
         out = super().load(loaded_dict, load_cfg, strict)
         lr = self.optimizer.param_groups[0]["lr"]
         self._lr.fill_(float(lr))
         for group in self.optimizer.param_groups:
             group["lr"] = self._lr
+            if "capturable" in group:
+                group["capturable"] = self._use_graph
+            if self._use_graph:  # a capturable Adam keeps its step counts on the parameters' device
+                for param in group["params"]:
+                    state = self.optimizer.state.get(param, {})
+                    if "step" in state:
+                        state["step"] = state["step"].to(device=param.device, dtype=torch.float32)
         self.learning_rate = float(self._lr)
         if self._graphed is not None:  # new optimizer state tensors: capture again
             self._graphed.invalidate()

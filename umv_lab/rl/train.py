@@ -17,6 +17,7 @@ import yaml
 
 from umv_lab.config.loader import read_run_config
 from umv_lab.envs.factory import make_env
+from umv_lab.errors import ConfigError
 from umv_lab.rl.checkpoints import checkpoints, load_latest_readable
 from umv_lab.rl.distributed import DistInfo, barrier, broadcast_object, device_for_rank, init_process_group
 from umv_lab.rl.widen import widen_checkpoint
@@ -79,6 +80,29 @@ def stops_as_keyboard_interrupt(deferred: bool = False) -> Iterator[StopRequest]
     finally:
         for sig, handler in saved.items():
             signal.signal(sig, handler)
+
+
+def stop_after(seconds: float | None, hook: IterationHook | None) -> IterationHook | None:
+    """``hook`` followed by a wall-clock limit: the first iteration that ends ``seconds`` after this call raises
+    :class:`StopTraining` (a checkpoint, a normal return). For chunked runs under a hard time limit, where a
+    stop by signal depends on the signal being delivered and handled in time."""
+    if seconds is None:
+        return hook
+    try:
+        limit = float(seconds)
+    except (TypeError, ValueError):
+        limit = 0.0
+    if not limit > 0:
+        raise ConfigError(f"run.stop_after_s must be a positive number of seconds, got {seconds!r}")
+    deadline = time.monotonic() + limit
+
+    def on_iteration(it: int, scalars: dict[str, float], logger: Any) -> None:
+        if hook is not None:
+            hook(it, scalars, logger)
+        if time.monotonic() >= deadline:
+            raise StopTraining(f"run.stop_after_s={limit:g} s reached")
+
+    return on_iteration
 
 
 def runner_cfg(cfg: dict[str, Any]) -> dict[str, Any]:
@@ -163,6 +187,10 @@ def train(cfg: dict[str, Any], on_iteration: IterationHook | None = None) -> Pat
 
 def _train(cfg: dict[str, Any], info: DistInfo, device: str, on_iteration: IterationHook | None) -> Path:
     resume_dir = cfg["run"].pop("resume_dir", None)
+    seconds = cfg["run"].pop("stop_after_s", None)  # this command's limit, not the run's: not saved
+    if seconds is not None and info.is_distributed:
+        raise ConfigError("run.stop_after_s works in one process; under torchrun stop the run with a signal")
+    on_iteration = stop_after(seconds, on_iteration)
     found = broadcast_object(checkpoints(Path(resume_dir)) if resume_dir else [])  # the checkpoints rank 0 sees
     saved_run = saved_observations(Path(resume_dir)) if found else None  # read before config.yaml is rewritten
     seed = int(cfg["agent"].get("seed", 0))
