@@ -19,7 +19,7 @@ else
   args=("task=$task" "sim.device=cuda" "run.logdir=$root" "$@")
 fi
 # the run stops itself (run.stop_after_s: a checkpoint at the first iteration end past it); the signal is a backstop
-# (on 2026-12-25 a third of the chunks stopped by `timeout -s INT` alone exited without their interrupt checkpoint)
+# (on 2026-12-25, 9 of 24 chunks stopped by `timeout -s INT` alone exited without their interrupt checkpoint)
 timeout -s INT -k 30 "$((secs + 30))" python3 -m umv_lab.cli.main train "${args[@]}" "run.stop_after_s=$((secs - 15))" \
   > "$out/train.log" 2>&1
 echo "train exit code $?" | tee -a "$out/train.log"

@@ -60,10 +60,32 @@ def test_umv_export_checks_parity(cli_export, loaded):
     _, env, actor = loaded
     result = verify_export(path, env, actor, num_samples=10_000, tol=TOL)
     print(result.line())
-    assert result.ok and result.max_abs_diff["actions"] <= TOL, result.line()
-    for joint in ("q_s", "q_h", "q_n"):
-        assert result.setpoint_diff[joint] <= TOL, result.line()
-    assert result.setpoint_diff["q_w"] <= 15 * TOL, result.line()  # setpoint = 15 x action
+    assert result.ok and result.max_scaled_diff["actions"] <= TOL, result.line()
+    for joint in ("q_s", "q_w", "q_h", "q_n"):
+        assert result.setpoint_scaled_diff[joint] <= TOL, result.line()
+
+
+def test_the_parity_check_fails_an_export_that_differs(cli_export, loaded, tmp_path):
+    """A file whose graph computes something else (here: every action off by 1e-3) fails the check."""
+    from onnx import helper
+
+    _, _, path = cli_export
+    _, env, actor = loaded
+    model = onnx.load(path)
+    graph = model.graph
+    shifted = helper.make_tensor("shift", onnx.TensorProto.FLOAT, [1], [1e-3])
+    graph.initializer.append(shifted)
+    out = next(o for o in graph.output if o.name == "actions")
+    producer = next(n for n in graph.node if "actions" in n.output)
+    producer.output[list(producer.output).index("actions")] = "actions_unshifted"
+    for node in graph.node:  # the setpoints read the actions too: keep them on the unshifted value
+        node.input[:] = ["actions_unshifted" if i == "actions" else i for i in node.input]
+    graph.node.append(helper.make_node("Add", ["actions_unshifted", "shift"], [out.name]))
+    bad = tmp_path / "shifted.onnx"
+    onnx.save(model, bad)
+    result = verify_export(bad, env, actor, num_samples=1_000, tol=TOL)
+    assert not result.ok and result.max_scaled_diff["actions"] > 1e-4, result.line()
+    assert result.max_scaled_diff["joint_setpoints"] <= TOL, result.line()
 
 
 def test_normaliser_is_applied_exactly_once(loaded, tmp_path):

@@ -17,6 +17,10 @@ sim:
   ls_iterations: 10
   ground_friction: 1.0
   recompute_inertial_constants: false
+  tyre_shape: mesh
+  tyre_capsules: 32
+  tyre_sections: 0
+  tyre_profile_points: 0
 env:
   num_envs: 4096
   episode_length_s: 10.0

@@ -108,32 +108,37 @@ def torch_actions(actor: Any, obs: torch.Tensor, group_dims: dict[str, int]) -> 
 
 @dataclass
 class ParityResult:
-    """Max absolute difference onnxruntime vs torch over ``num_samples`` observations.
+    """onnxruntime against torch over ``num_samples`` observations.
 
-    ``actions`` must agree within ``tol``. ``joint_setpoints`` are ``actions * scale``: joint j must agree
-    within ``tol * max(1, scale_j)``, i.e. exactly ``tol`` for q_s/q_h/q_n and ``15 tol`` for the wheel,
-    whose setpoints (up to ~100 rad/s) have a float32 spacing of 7.6e-6, so that 1e-5 is one or two units
-    in the last place there and no two float32 implementations can be held to it.
+    Every action must agree within ``tol * max(1, |torch value|)``: an absolute ``tol`` near zero, a relative one
+    for large values; joint j's setpoint (``scale_j * action + offset_j``) within that times ``max(1, |scale_j|)``.
+    Two float32 implementations (onnxruntime's and torch's matrix kernels) round differently, and their difference
+    grows with the value: a wheel setpoint of ~100 rad/s has a float32 spacing of 7.6e-6, and the flip's
+    [512, 256, 128] actor gave actions of up to ~21 that differ by 1.05e-5 (2026-12-25); a wrong normaliser or
+    weight is off by orders of magnitude more.
     """
 
     num_samples: int
     max_abs_diff: dict[str, float]  # per output
-    setpoint_diff: dict[str, float]  # per joint
-    setpoint_tol: dict[str, float]  # per joint
+    max_scaled_diff: dict[str, float]  # per output: max |diff| / its tolerance's factor of ``tol``
+    setpoint_diff: dict[str, float]  # per joint, absolute
+    setpoint_scaled_diff: dict[str, float]  # per joint, scaled as above
+    max_value: dict[str, float]  # per output: the largest |torch value|
     tol: float
 
     @property
     def ok(self) -> bool:
-        joints_ok = all(self.setpoint_diff[j] <= self.setpoint_tol[j] for j in self.setpoint_diff)
-        return self.max_abs_diff["actions"] <= self.tol and joints_ok
+        return all(d <= self.tol for d in self.max_scaled_diff.values())
 
     def line(self) -> str:
-        per_joint = ", ".join(f"{j} {d:.2e}/{self.setpoint_tol[j]:.2g}" for j, d in self.setpoint_diff.items())
+        used = {k: d / self.tol for k, d in self.max_scaled_diff.items()}
+        per_joint = ", ".join(f"{j} {d / self.tol:.2f}" for j, d in self.setpoint_scaled_diff.items())
         return (
-            f"parity onnxruntime vs torch on {self.num_samples} raw observations: max |diff| "
-            f"actions {self.max_abs_diff['actions']:.2e} (tol {self.tol:g}), "
-            f"joint_setpoints {self.max_abs_diff['joint_setpoints']:.2e} (per joint diff/tol: {per_joint}) "
-            f"{'OK' if self.ok else 'FAILED'}"
+            f"parity onnxruntime vs torch on {self.num_samples} raw observations (tol {self.tol:g}): "
+            f"actions max |diff| {self.max_abs_diff['actions']:.2e} (|actions| up to {self.max_value['actions']:.3g}), "
+            f"{used['actions']:.2f} of tol x max(1, |action|); joint_setpoints max |diff| "
+            f"{self.max_abs_diff['joint_setpoints']:.2e}, {used['joint_setpoints']:.2f} of that x max(1, |scale|) "
+            f"(per joint {per_joint}) {'OK' if self.ok else 'FAILED'}"
         )
 
 
@@ -154,17 +159,21 @@ def check_parity(
     gen = torch.Generator().manual_seed(seed)
     obs = mean + std * torch.randn(num_samples, obs_dim, generator=gen)
     ref_actions = torch_actions(actor, obs, group_dims)
-    ref_setpoints = ref_actions * scales.cpu() + offsets.cpu()
-    actions, setpoints = OnnxPolicy(path).run(obs.numpy())
-    per_joint = np.abs(setpoints - ref_setpoints.numpy()).max(axis=0)
-    names = joint_names or [f"joint_{j}" for j in range(len(per_joint))]
+    ref = {"actions": ref_actions.numpy(), "joint_setpoints": (ref_actions * scales.cpu() + offsets.cpu()).numpy()}
+    got = dict(zip(ref, OnnxPolicy(path).run(obs.numpy())))
+    diff = {k: np.abs(got[k] - ref[k]) for k in ref}
+    action_tol = np.maximum(1.0, np.abs(ref["actions"]))
+    scaled = {  # a setpoint is scale * action + offset: the action's tolerance, carried through the scale
+        "actions": diff["actions"] / action_tol,
+        "joint_setpoints": diff["joint_setpoints"] / (action_tol * np.maximum(1.0, np.abs(scales.cpu().numpy()))),
+    }
+    names = joint_names or [f"joint_{j}" for j in range(ref["joint_setpoints"].shape[1])]
     return ParityResult(
         num_samples=num_samples,
-        max_abs_diff={
-            "actions": float(np.abs(actions - ref_actions.numpy()).max()),
-            "joint_setpoints": float(per_joint.max()),
-        },
-        setpoint_diff={n: float(d) for n, d in zip(names, per_joint)},
-        setpoint_tol={n: tol * max(1.0, abs(float(k))) for n, k in zip(names, scales.tolist())},
+        max_abs_diff={k: float(d.max()) for k, d in diff.items()},
+        max_scaled_diff={k: float(d.max()) for k, d in scaled.items()},
+        setpoint_diff={n: float(d) for n, d in zip(names, diff["joint_setpoints"].max(axis=0))},
+        setpoint_scaled_diff={n: float(d) for n, d in zip(names, scaled["joint_setpoints"].max(axis=0))},
+        max_value={k: float(np.abs(v).max()) for k, v in ref.items()},
         tol=tol,
     )

@@ -204,7 +204,7 @@ env:
         sigma: 0.5
     neck_near_zero:
       func: joint_near_zero_exp
-      weight: 1.0
+      weight: 0.0
       params:
         joint: q_n
         sigma: 0.5

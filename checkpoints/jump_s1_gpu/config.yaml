@@ -4,21 +4,25 @@ description: Reach a 2-D goal outside a ring of tables (emergent table jumps), p
   height map.
 curriculum: rings
 sim:
-  device: cpu
+  device: cuda
   physics_dt: 0.005
   decimation: 4
   robot_version: locked
   head: box
   num_obstacles: 9
   use_graph: true
-  nconmax: 64
-  njmax: 256
+  nconmax: 32
+  njmax: 64
   solver_iterations: 20
   ls_iterations: 10
   ground_friction: 1.0
   recompute_inertial_constants: false
+  tyre_shape: mesh
+  tyre_capsules: 32
+  tyre_sections: 0
+  tyre_profile_points: 0
 env:
-  num_envs: 256
+  num_envs: 4096
   episode_length_s: 10.0
   compile: auto
   actions:
@@ -31,8 +35,8 @@ env:
         - q_h
         - q_n
         scales:
-          q_h: 1.5
-          q_n: 1.5
+          q_h: 1.0
+          q_n: 1.0
   commands:
     goal:
       func: waypoint_goal
@@ -363,6 +367,7 @@ env:
       func: motor_effort_limit
       params:
         ratio: 2.0
+        reference: stall
     wheel_impact:
       func: wheel_contact_force_limit
       params:
@@ -545,7 +550,7 @@ env:
 agent:
   seed: 42
   num_steps_per_env: 24
-  max_iterations: 3000
+  max_iterations: 30000
   save_interval: 100
   experiment_name: jump
   obs_groups:
@@ -593,6 +598,6 @@ agent:
     desired_kl: 0.01
     max_grad_norm: 1.0
 run:
-  logdir: /tmp/cpu_ab/s15
+  logdir: /tmp/runs/jump_s1
   run_name: null
   checkpoint: null

@@ -1,25 +1,29 @@
-task: jump
-formulation: waypoint
-description: Reach a 2-D goal outside a ring of tables (emergent table jumps), perceptive
-  height map.
-curriculum: rings
+task: flip
+formulation: imitation
+description: Imitate a front-flip reference (phase clock, RSI), then stand still on
+  both wheels.
+curriculum: imitation
 sim:
-  device: cpu
+  device: cuda
   physics_dt: 0.005
   decimation: 4
   robot_version: locked
   head: box
-  num_obstacles: 9
+  num_obstacles: 0
   use_graph: true
-  nconmax: 64
-  njmax: 256
+  nconmax: 32
+  njmax: 64
   solver_iterations: 20
   ls_iterations: 10
   ground_friction: 1.0
   recompute_inertial_constants: false
+  tyre_shape: mesh
+  tyre_capsules: 32
+  tyre_sections: 0
+  tyre_profile_points: 0
 env:
-  num_envs: 256
-  episode_length_s: 10.0
+  num_envs: 4096
+  episode_length_s: 4.0
   compile: auto
   actions:
     joints:
@@ -30,18 +34,15 @@ env:
         - q_w
         - q_h
         - q_n
+        scales:
+          q_h: 1.0
+          q_n: 1.0
   commands:
-    goal:
-      func: waypoint_goal
+    phase:
+      func: reference_phase
       params:
-        distance:
-        - 0.5
-        - 8.0
-        heading:
-        - -1.5708
-        - 1.5708
-        margin: 0.3
-        success_radius: 0.5
+        reference: assets/references/flip_open_loop.npz
+        generator: null
   observations:
     actor:
       enable_noise: true
@@ -116,138 +117,69 @@ env:
             std: 0.22
         last_action:
           func: last_action
-        goal_command:
+        phase:
           func: generated_command
           params:
-            command: goal
-        bike_height:
-          func: base_height
-          noise:
-            type: gaussian
-            mean: -0.1
-            std: 0.1
-        height_map_h1:
-          func: height_map
-          params:
-            size:
-            - 1.5
-            - 0.6
-            resolution: 0.1
-            offset:
-            - 1.0
-            - 0.0
-            bias:
-            - -0.05
-            - 0.05
-            drift:
-            - -0.1
-            - 0.1
+            command: phase
     critic:
       enable_noise: false
+      include:
+      - actor
       terms:
-        base_ang_vel:
-          func: base_ang_vel
-        projected_gravity:
-          func: projected_gravity
-        steer_pos:
-          func: joint_pos
-          params:
-            joint: q_s
-        steer_vel:
-          func: joint_vel
-          params:
-            joint: q_s
-        wheel_vel:
-          func: joint_vel
-          params:
-            joint: q_w
-        head_pos:
-          func: joint_pos
-          params:
-            joint: q_h
-        head_vel:
-          func: joint_vel
-          params:
-            joint: q_h
-        neck_pos:
-          func: joint_pos
-          params:
-            joint: q_n
-        neck_vel:
-          func: joint_vel
-          params:
-            joint: q_n
-        last_action:
-          func: last_action
-        goal_command:
-          func: generated_command
-          params:
-            command: goal
-        bike_height:
-          func: base_height
-        height_map_h1:
-          func: height_map
-          params:
-            size:
-            - 1.5
-            - 0.6
-            resolution: 0.1
-            offset:
-            - 1.0
-            - 0.0
         base_lin_vel:
           func: base_lin_vel
-        terrain_level:
-          func: terrain_level
-        height_map_h2:
-          func: height_map
+        reference_error:
+          func: reference_error
+        com_offset:
+          func: com_offset
           params:
-            size:
-            - 3.0
-            - 1.2
-            resolution: 0.2
-            offset:
-            - 1.0
-            - 0.0
+            bodies:
+            - bike
+            - neck
+            - head
+            - fork
+            - front_wheel
+            - rear_wheel
   rewards:
-    goal_distance:
-      func: goal_distance_exp
-      weight: 6.0
+    ref_position:
+      func: reference_position_exp
+      weight: 4.0
       params:
-        command: goal
-    goal_heading:
-      func: goal_velocity_cos
-      weight: 1.5
+        sigma: 1.0
+    ref_orientation:
+      func: reference_orientation_exp
+      weight: 20.0
       params:
-        command: goal
-    stay_alive:
-      func: stay_alive
-      weight: 10.0
-    flat_orientation:
-      func: flat_orientation_l1
-      weight: -1.0
+        sigma: 1.0
+    ref_joint_pos:
+      func: reference_joint_pos_exp
+      weight: 1.0
       params:
-        axis: 1
-    lin_vel_above:
-      func: lin_vel_above_l2
+        joints:
+        - q_h
+        - q_n
+        - q_s
+        sigma: 1.0
+    default_joint_pos:
+      func: default_joint_pos_exp
+      weight: 1.0
+      params:
+        joints:
+        - q_h
+        - q_n
+        - q_s
+        alpha: 1.0
+    jitter:
+      func: joint_jitter
+      weight: -0.0001
+      params:
+        joints:
+        - q_h
+        - q_n
+        - q_s
+    velocity:
+      func: base_lin_vel_l2
       weight: -3.0
-      params:
-        threshold: 2.5
-    yaw_rate:
-      func: yaw_rate_l1
-      weight: -0.1
-    head_near_zero:
-      func: joint_near_zero_exp
-      weight: 1.0
-      params:
-        joint: q_h
-        sigma: 0.5
-    neck_near_zero:
-      func: joint_near_zero_exp
-      weight: 1.0
-      params:
-        joint: q_n
-        sigma: 0.5
     action_rate_s:
       func: action_rate_l1
       weight: -0.0001
@@ -256,7 +188,7 @@ env:
         - q_s
     action_rate_w:
       func: action_rate_l1
-      weight: -1.0e-07
+      weight: 0.0
       params:
         joints:
         - q_w
@@ -288,37 +220,35 @@ env:
         joints:
         - q_h
         - q_n
-    head_upper_limit:
-      func: joint_limit_excess
-      weight: -2.0
+    contact_forces:
+      func: contact_force_above
+      weight: -1.0e-05
+      params:
+        bodies:
+        - front_wheel
+        - rear_wheel
+        threshold: 350.0
+    head_limits:
+      func: joint_out_of_limits
+      weight: -1.0
       params:
         joint: q_h
-        side: upper
-        scale: 0.05
-    head_lower_limit:
-      func: joint_limit_excess
-      weight: -2.0
-      params:
-        joint: q_h
-        side: lower
-        scale: 0.03
-    neck_upper_limit:
-      func: joint_limit_excess
-      weight: -2.0
+        margin: -0.02
+    neck_limits:
+      func: joint_out_of_limits
+      weight: -1.0
       params:
         joint: q_n
-        side: upper
-        scale: 0.05
-    neck_lower_limit:
-      func: joint_limit_excess
-      weight: -2.0
+        margin: -0.02
+    motor_effort_excess:
+      func: motor_effort_excess
+      weight: -1.0
       params:
-        joint: q_n
-        side: lower
-        scale: 0.03
-    joint_power:
-      func: joint_power_l1
-      weight: 0.0
+        ratio: 1.0
+        reference: stall
+    termination:
+      func: is_terminated
+      weight: -500.0
   terminations:
     time_out:
       func: time_out
@@ -328,7 +258,10 @@ env:
       params:
         joint: q_s
         margin: 0.05
-      enabled: false
+    steer_vel_limit:
+      func: joint_vel_limit
+      params:
+        joint: q_s
     wheel_vel_limit:
       func: joint_vel_limit
       params:
@@ -338,95 +271,46 @@ env:
       params:
         joint: q_n
         margin: 0.05
-      enabled: false
     head_pos_limit:
       func: joint_pos_limit
       params:
         joint: q_h
         margin: 0.05
-      enabled: false
-    head_contact:
+    body_contact:
       func: body_contact
       params:
         bodies:
+        - bike
         - head
         threshold: 1.0
-    ang_vel_limit:
-      func: base_ang_vel_limit
-      params:
-        limit: 10.0
-      enabled: false
     motor_effort:
       func: motor_effort_limit
       params:
         ratio: 2.0
+        reference: stall
+      enabled: false
+    joint_power:
+      func: mechanical_power_limit
+      params:
+        limit: 5000.0
+      enabled: false
     wheel_impact:
       func: wheel_contact_force_limit
       params:
         threshold: 3500.0
       enabled: false
+    ref_position:
+      func: reference_position_deviation
+      params:
+        limit: 0.25
+        axes:
+        - z
+    ref_orientation:
+      func: reference_orientation_deviation
+      params:
+        limit: 1.0
+        measure: tilt
   events:
-    ring_world:
-      func: reset_ring_world
-      mode: reset
-      params:
-        rings: 2
-        num_levels: 10
-        init_level: 0
-        max_height: 1.0
-        height_jitter: 0.5
-        height_scale:
-        - 1.0
-        - 1.0
-        platform_half:
-        - 1.0
-        - 2.0
-        platform_height:
-        - 0.0
-        - 0.0
-        width:
-        - 1.0
-        - 3.0
-        gap:
-        - 0.0
-        - 1.0
-        gap_by_level: false
-        flat_ratio: 0.1
-    reset_state:
-      func: reset_robot_state
-      mode: reset
-      params:
-        x:
-        - -0.1
-        - 0.1
-        y:
-        - -0.1
-        - 0.1
-        z:
-        - 0.0
-        - 0.1
-        roll:
-        - -0.1
-        - 0.1
-        pitch:
-        - -0.05
-        - 0.05
-        yaw:
-        - -0.1
-        - 0.1
-        lin_vel_x:
-        - -0.1
-        - 0.1
-        joint_pos:
-          q_n:
-          - 0.0
-          - 0.05
-          q_h:
-          - -0.05
-          - 0.0
-          q_s:
-          - -0.5
-          - 0.5
     friction:
       func: randomize_friction
       mode: reset
@@ -462,6 +346,13 @@ env:
         steps:
         - 0
         - 1
+    pd_gains:
+      func: randomize_pd_gains
+      mode: reset
+      params:
+        scale:
+        - 0.85
+        - 1.15
     joint_friction:
       func: randomize_joint_friction
       mode: reset
@@ -469,82 +360,143 @@ env:
         range:
         - 0.0
         - 0.04
+    rsi:
+      func: reference_state_init
+      mode: reset
+      params:
+        absolute_ratio: 0.5
+        phase_range:
+        - -0.9
+        - 0.9
+        base:
+          x:
+          - -0.02
+          - 0.02
+          y:
+          - -0.02
+          - 0.02
+          z:
+          - 0.0
+          - 0.02
+          roll:
+          - -0.1
+          - 0.1
+          pitch:
+          - -0.05
+          - 0.05
+          yaw:
+          - -0.1
+          - 0.1
+          lin_vel_x:
+          - -0.1
+          - 0.1
+          lin_vel_y:
+          - -0.1
+          - 0.1
+          lin_vel_z:
+          - -0.1
+          - 0.1
+          ang_vel_x:
+          - -0.1
+          - 0.1
+          ang_vel_y:
+          - -0.05
+          - 0.05
+          ang_vel_z:
+          - -0.1
+          - 0.1
+        joint_pos_absolute:
+          q_n:
+          - 0.05
+          - 0.2
+          q_h:
+          - -0.2
+          - -0.05
+          q_s:
+          - -0.1
+          - 0.1
+        joint_pos_noise:
+          q_n:
+          - -0.1
+          - 0.1
+          q_h:
+          - -0.1
+          - 0.1
+          q_s:
+          - -0.1
+          - 0.1
+        joint_vel_noise:
+          q_n:
+          - -0.1
+          - 0.1
+          q_h:
+          - -0.1
+          - 0.1
+          q_s:
+          - -0.1
+          - 0.1
     push:
       func: push_robot
       mode: interval
       interval_s:
-      - 6.0
-      - 10.0
+      - 2.0
+      - 4.0
       params:
         lin_vel_x:
-        - -0.7
-        - 0.7
+        - -0.1
+        - 0.1
         lin_vel_y:
-        - -0.2
-        - 0.2
+        - -0.1
+        - 0.1
+        lin_vel_z:
+        - -0.1
+        - 0.1
   curriculum:
-    terrain_levels:
-      func: terrain_levels
-      params:
-        command: goal
-        radius: 1.0
-        demote_fraction: 0.5
-        hold_flat: true
-    steer_pos_limit:
+    motor_effort:
       func: termination_after
       params:
-        term: steer_pos_limit
-        after_iteration: 5000
-    neck_pos_limit:
+        term: motor_effort
+        after_iteration: 1000
+    joint_power:
       func: termination_after
       params:
-        term: neck_pos_limit
-        after_iteration: 5000
-    head_pos_limit:
-      func: termination_after
-      params:
-        term: head_pos_limit
-        after_iteration: 5000
-    ang_vel_limit:
-      func: termination_after
-      params:
-        term: ang_vel_limit
-        after_iteration: 5000
+        term: joint_power
+        after_iteration: 2525
     wheel_impact:
       func: termination_after
       params:
         term: wheel_impact
-        after_iteration: 6000
+        after_iteration: 2525
     action_rate_w:
-      func: reward_weight_after
+      func: reward_weight_after_success
       params:
         term: action_rate_w
         weight: -1.0e-05
-        after_iteration: 5000
+        command: phase
     action_rate_h:
-      func: reward_weight_after
+      func: reward_weight_after_success
       params:
         term: action_rate_h
         weight: -0.0001
-        after_iteration: 5000
+        command: phase
     action_rate_n:
-      func: reward_weight_after
+      func: reward_weight_after_success
       params:
         term: action_rate_n
         weight: -0.0001
-        after_iteration: 5000
+        command: phase
     joint_torques:
-      func: reward_weight_after
+      func: reward_weight_after_success
       params:
         term: joint_torques
-        weight: -0.0001
-        after_iteration: 5000
+        weight: -1.0e-05
+        command: phase
 agent:
   seed: 42
   num_steps_per_env: 24
-  max_iterations: 3000
-  save_interval: 100
-  experiment_name: jump
+  max_iterations: 15000
+  save_interval: 25
+  experiment_name: flip
   obs_groups:
     actor:
     - actor
@@ -553,11 +505,9 @@ agent:
   actor:
     class_name: MLPModel
     hidden_dims:
+    - 512
     - 256
     - 128
-    - 128
-    - 64
-    - 32
     activation: elu
     obs_normalization: true
     distribution_cfg:
@@ -567,11 +517,9 @@ agent:
   critic:
     class_name: MLPModel
     hidden_dims:
+    - 512
     - 256
     - 128
-    - 128
-    - 64
-    - 32
     activation: elu
     obs_normalization: true
   algorithm:
@@ -580,7 +528,7 @@ agent:
     value_loss_coef: 1.0
     use_clipped_value_loss: true
     clip_param: 0.2
-    entropy_coef: 0.006
+    entropy_coef: 0.0025
     num_learning_epochs: 5
     num_mini_batches: 4
     learning_rate: 0.001
@@ -590,6 +538,6 @@ agent:
     desired_kl: 0.01
     max_grad_norm: 1.0
 run:
-  logdir: /tmp/cpu_ab/s01
+  logdir: /tmp/flipB_full
   run_name: null
   checkpoint: null

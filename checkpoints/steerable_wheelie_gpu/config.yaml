@@ -4,7 +4,7 @@ description: Track an SE2 twist on the rear wheel alone (Yoll robot), lifting th
   front wheel from driving.
 curriculum: wheelie
 sim:
-  device: cpu
+  device: cuda
   physics_dt: 0.005
   decimation: 4
   robot_version: yoll
@@ -22,7 +22,7 @@ sim:
   tyre_sections: 0
   tyre_profile_points: 0
 env:
-  num_envs: 256
+  num_envs: 4096
   episode_length_s: 20.0
   compile: auto
   actions:
