@@ -11,8 +11,9 @@
 # `start` installs the staged site (.ds3, after three calls that copied .ds0-.ds2 to /tmp/dw), seeds the runs from
 # checkpoints/, starts them (each ends itself with a checkpoint `train seconds` after it started: run.stop_after_s),
 # then collects. `collect` waits up to `wait seconds` (less once every run has ended), then packs each run's config,
-# newest checkpoint, events and log into $OUT/<name>.tgz (8 files come back: at most 8 runs). Import each one here:
-# scripts/import_gpu_run.sh <files_at>/<name>.tgz logs/gpu<N>/<name>
+# newest checkpoint, events and log into $OUT/<name>.tgz, the eighth run on in $OUT/rest.tgz (8 files come back).
+# Import each one here: scripts/import_gpu_run.sh <files_at>/<name>.tgz logs/gpu<N>/<name>; rest.tgz: unpack it
+# (tar xzf rest.tgz -C <dir>) and import each <dir>/<name>.
 set -uo pipefail
 phase=${1:?usage: gpu_lease.sh start <train s> <wait s> | collect <wait s>}
 export PYTHONPATH=/tmp/site:$PWD PYTHONUNBUFFERED=1 GIT_PYTHON_REFRESH=quiet
@@ -42,6 +43,7 @@ start() {
   seed three_point_turn_b_gpu turn_b/three_point_turn
   seed steerable_wheelie_gpu steerable_wheelie/steerable_wheelie
   seed flip_gpu flip_from_drive/flip
+  seed flip_gpu flip_table/flip
   launch jump "$secs" jump last
   launch jump_s1 "$secs" jump last "+env.actions.joints.params.scales={q_h: 1.0, q_n: 1.0}"  # docs/jump_tasks.md
   launch kip_up "$secs" kip_up last
@@ -51,12 +53,16 @@ start() {
   launch flip_from_drive "$secs" flip last "env.events.rsi.params.joint_pos_absolute.q_n=[0.05,1.9]" \
     "env.events.rsi.params.joint_pos_absolute.q_h=[-0.3,-0.05]"   # docs/imitation_tasks.md (From the drive's pose)
   launch lateral_jump0 "$secs" lateral_jump0 -      # pi_lj0: the lateral jump's pre-training (issue 21)
+  # flip_table from the flat flip: its reference raised onto the 40 cm table (tasks/flip_table.yaml, docs/imitation_tasks.md)
+  launch flip_table "$secs" flip last sim.num_obstacles=1 \
+    env.commands.phase.params.reference=assets/references/flip_open_loop_table40.npz \
+    "+env.events.table={func: reference_table, mode: reset, params: {box: 0}}" agent.experiment_name=flip_table
   launch kip_down "$secs" kip_down -
   echo "started $(ls "$LOGS" | grep -vc out) runs for ${secs} s each"
 }
 
 collect() {
-  local wait=$1 t0=$SECONDS
+  local wait=$1 t0=$SECONDS rest=()
   while [ $((SECONDS - t0)) -lt "$wait" ]; do
     running=$(pgrep -fc "umv_lab.cli.main train" || true)
     [ "${running:-0}" -eq 0 ] && break
@@ -72,11 +78,13 @@ collect() {
     cp "$run/config.yaml" "$log" "$pack/"
     last=$(ls "$run"/model_*.pt 2>/dev/null | sort -V | tail -1); [ -n "$last" ] && cp "$last" "$pack/"
     tar czf "$pack/events.tgz" -C "$run" $(cd "$run" && ls events.out.tfevents.*)
-    tar czf "$OUT/$name.tgz" -C /tmp/pack "$name"
+    packed=$(ls "$OUT" | wc -l)  # a call brings back 8 files: the eighth and later runs share rest.tgz
+    if [ "$packed" -lt 7 ]; then tar czf "$OUT/$name.tgz" -C /tmp/pack "$name"; else rest+=("$name"); fi
     state=running; grep -q "^train exit code" "$log" && state=$(grep "^train exit code" "$log")
     echo "[$name] $(grep 'Learning iteration' "$log" | tail -1 | tr -s ' ' | sed 's/\x1b\[[0-9;]*m//g'); \
 $(basename "${last:-none}"); $(grep -E 'success|terrain_levels/mean' "$log" | tail -1 | tr -s ' '); $state"
   done
+  [ ${#rest[@]} -gt 0 ] && tar czf "$OUT/rest.tgz" -C /tmp/pack "${rest[@]}"
   ls -la "$OUT"
 }
 

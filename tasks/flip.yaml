@@ -24,11 +24,14 @@ env:
       params: {joints: [q_s, q_w, q_h, q_n], scales: {q_h: 1.0, q_n: 1.0}}
 
   commands:
-    phase:                      # Table S1(B) phase clock phi; the reference made at task start from keyframes
-      func: reference_phase     # (umv_lab/motion/flip.py); `umv imi` replaces it by a file each round
+    phase:                      # Table S1(B) phase clock phi over the reference; `umv imi` replaces it each round
+      func: reference_phase
       params:
-        reference: null
-        generator: {name: flip, speed: 2.0, flight_s: 0.6, table_height: 0.0}
+        # the open-loop probe's flip, inside this task's limits (capability/flip.py): what checkpoints/flip_gpu was
+        # trained on. The paper's kind of start, the keyframe flip (motion/flip.py), which no CPU run learned from:
+        # reference=null generator="{name: flip, speed: 2.0, flight_s: 0.6, table_height: 0.0}" (docs/imitation_tasks.md)
+        reference: assets/references/flip_open_loop.npz
+        generator: null
 
   observations:
     actor:                      # Table S1(A) common + (B) imitation (phi), with the S1 noise column

@@ -26,7 +26,13 @@ def flip_env():
     from umv_lab.config.loader import compose_task
     from umv_lab.envs.factory import build_env
 
-    return build_env(compose_task("flip"), [f"env.num_envs={N}", "sim.device=cpu"])
+    # the keyframe flip, whose pose at each phase the placements below were chosen for (the task's own reference is
+    # the open-loop probe's flip)
+    keyframes = ["env.commands.phase.params.reference=null", f"env.commands.phase.params.generator={KEYFRAME_FLIP}"]
+    return build_env(compose_task("flip"), [f"env.num_envs={N}", "sim.device=cpu", *keyframes])
+
+
+KEYFRAME_FLIP = "{name: flip, speed: 2.0, flight_s: 0.6, table_height: 0.0}"
 
 
 def _all(n: int = N) -> torch.Tensor:
@@ -311,7 +317,7 @@ def test_imi_runs_two_rounds_the_second_against_the_first_rounds_rollout(tmp_pat
     rounds = state["rounds"]
     assert [r["status"] for r in rounds] == ["done", "done"]
     refs = [ReferenceMotion.load(out / f"round_{k:02d}" / "reference.npz") for k in range(3)]
-    assert refs[0].meta["name"] == "flip" and refs[1].meta["source"].startswith("imi round 0")
+    assert refs[0].meta["name"] == "flip_open_loop" and refs[1].meta["source"].startswith("imi round 0")  # the task's
     assert rounds[0]["next_digest"] == refs[1].digest() == rounds[1]["digest"] != rounds[0]["digest"]
     import yaml
 

@@ -158,6 +158,7 @@ def test_a_recorded_episode_becomes_the_same_reference():
         (["imi", "task=flip", "keep=all"], "imi: unknown keep 'all'"),
         (["motion", "flip", "out=x.npz", "generator.hight=1"], "generator flip: unknown setting 'hight' (did you mean"),
         (["motion", "record", "out=x.npz"], "motion record: missing checkpoint="),
+        (["motion", "onto_table", "x.npz", "out=y.npz"], "motion onto_table: give the reference file, take_off="),
     ],
 )
 def test_imi_and_motion_errors_are_one_line(args, expect, capsys):
@@ -175,3 +176,32 @@ def test_umv_motion_converts_a_recorded_episode_file(tmp_path):
     assert main(["motion", "convert", str(episode), f"out={tmp_path / 'ref.npz'}"]) == 0
     ref = ReferenceMotion.load(tmp_path / "ref.npz")
     assert ref.num_frames == 60 and ref.meta["source"].startswith("episode: task flip")
+
+
+def test_a_flat_flip_made_to_land_on_a_table_rises_by_its_height_in_flight_only(tmp_path):
+    """``onto_table`` (``umv motion onto_table``): the base is unchanged up to take-off, ``height`` higher from the
+    landing on, its stored vertical velocity still the derivative of its height, the joints and orientation the flat
+    flip's, and the scene's table edge ``margin`` behind the landing point."""
+    from umv_lab.cli.main import main
+    from umv_lab.motion.retarget import onto_table
+
+    flat = flip_reference()
+    keys = flat.meta["keyframes_s"]
+    table = onto_table(flat, 0.4, keys["take_off"], keys["landing"])
+    i_to, i_land = round(keys["take_off"] / flat.dt), round(keys["landing"] / flat.dt)
+    rise = table.base_pos[:, 2] - flat.base_pos[:, 2]
+    assert np.allclose(rise[: i_to + 1], 0.0, atol=1e-6) and np.allclose(rise[i_land:], 0.4, atol=1e-6)
+    assert np.all(np.diff(rise) >= -1e-6), "the step only rises"
+    added = table.base_lin_vel[:, 2] - flat.base_lin_vel[:, 2]
+    np.testing.assert_allclose(np.gradient(rise, flat.dt)[1:-1], added[1:-1], atol=0.05)
+    assert np.array_equal(table.joint_pos, flat.joint_pos) and np.array_equal(table.base_quat, flat.base_quat)
+    edge = table.scene["table"]["center"][0] - table.scene["table"]["half"][0]
+    assert edge == pytest.approx(float(np.interp(keys["landing"], flat.time, flat.base_pos[:, 0])) - 0.25)
+    assert table.scene["table"]["height"] == 0.4
+    with pytest.raises(ValueError, match="take_off"):
+        onto_table(flat, 0.4, keys["landing"], keys["take_off"])
+    src = flat.save(tmp_path / "flat.npz")
+    out = tmp_path / "table.npz"
+    args = ["motion", "onto_table", str(src), "height=0.4", f"take_off={keys['take_off']}", f"landing={keys['landing']}"]
+    assert main([*args, f"out={out}"]) == 0
+    assert ReferenceMotion.load(out).scene["table"]["height"] == 0.4

@@ -31,9 +31,17 @@ MOTION_OPTIONS = Command(
     "motion",
     (
         Option(
-            "action", help="what to do", choices=("flip", "lateral_jump", "record", "convert", "info"), positional=True
+            "action",
+            help="what to do",
+            choices=("flip", "lateral_jump", "record", "convert", "onto_table", "info"),
+            positional=True,
         ),
-        Option("file", help="info: a reference file; convert: a recorded episode (.npz)", positional=True),
+        Option(
+            "file", help="info, onto_table: a reference file; convert: a recorded episode (.npz)", positional=True
+        ),
+        Option("height", "float", 0.4, "onto_table: the table's height [m]"),
+        Option("take_off", "float", help="onto_table: the reference's take-off time [s]"),
+        Option("landing", "float", help="onto_table: the reference's landing time [s]"),
         Option("slot", "int", 0, "convert: which recorded env (its position in the recording)"),
         Option("out", help="flip, lateral_jump, record: the reference file to write (.npz)"),
         Option("robot_version", default="locked", help="flip: the robot", choices=("locked", "yoll")),
@@ -44,7 +52,8 @@ MOTION_OPTIONS = Command(
     ),
     overrides=True,
     usage="motion flip|lateral_jump out=<file.npz> [generator.<setting>=<value> ...] | record checkpoint=<run> "
-    "out=<file.npz> [overrides] | convert <episode.npz> out=<file.npz> [slot=0] | info <file.npz>",
+    "out=<file.npz> [overrides] | convert <episode.npz> out=<file.npz> [slot=0] | onto_table <ref.npz> height=0.4 "
+    "take_off=<s> landing=<s> out=<file.npz> | info <file.npz>",
 )
 
 
@@ -116,6 +125,15 @@ def run_motion(args: list[str]) -> int:
         if not opts["file"] or not Path(opts["file"]).is_file():
             raise ConfigError(f"motion convert: missing or unreadable episode file '{opts['file']}'")
         motion = reference_from_episode(Episode.load(opts["file"]), opts["slot"])
+    elif action == "onto_table":
+        from umv_lab.motion.retarget import onto_table
+
+        if not opts["file"] or opts["take_off"] is None or opts["landing"] is None:
+            raise ConfigError("motion onto_table: give the reference file, take_off=<s> and landing=<s>")
+        try:
+            motion = onto_table(ReferenceMotion.load(opts["file"]), opts["height"], opts["take_off"], opts["landing"])
+        except ValueError as e:
+            raise ConfigError(f"motion {e}") from None
     elif action in ("flip", "lateral_jump"):
         version = "yoll" if action == "lateral_jump" else opts["robot_version"]
         motion = generate(action, _generator_settings(overrides), version)
