@@ -202,6 +202,7 @@ def test_a_flat_flip_made_to_land_on_a_table_rises_by_its_height_in_flight_only(
         onto_table(flat, 0.4, keys["landing"], keys["take_off"])
     src = flat.save(tmp_path / "flat.npz")
     out = tmp_path / "table.npz"
-    args = ["motion", "onto_table", str(src), "height=0.4", f"take_off={keys['take_off']}", f"landing={keys['landing']}"]
+    times = [f"take_off={keys['take_off']}", f"landing={keys['landing']}"]
+    args = ["motion", "onto_table", str(src), "height=0.4", *times]
     assert main([*args, f"out={out}"]) == 0
     assert ReferenceMotion.load(out).scene["table"]["height"] == 0.4

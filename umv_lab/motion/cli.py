@@ -36,9 +36,7 @@ MOTION_OPTIONS = Command(
             choices=("flip", "lateral_jump", "record", "convert", "onto_table", "info"),
             positional=True,
         ),
-        Option(
-            "file", help="info, onto_table: a reference file; convert: a recorded episode (.npz)", positional=True
-        ),
+        Option("file", help="info, onto_table: a reference file; convert: a recorded episode (.npz)", positional=True),
         Option("height", "float", 0.4, "onto_table: the table's height [m]"),
         Option("take_off", "float", help="onto_table: the reference's take-off time [s]"),
         Option("landing", "float", help="onto_table: the reference's landing time [s]"),

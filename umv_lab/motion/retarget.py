@@ -39,7 +39,8 @@ def onto_table(
         raise ValueError(f"onto_table: height must be >= 0 m, got {height}")
     if not 0.0 <= take_off_s < landing_s <= motion.duration:
         raise ValueError(
-            f"onto_table: need 0 <= take_off ({take_off_s}) < landing ({landing_s}) <= the motion's {motion.duration:.2f} s"
+            f"onto_table: need 0 <= take_off ({take_off_s}) < landing ({landing_s}) "
+            f"<= the motion's {motion.duration:.2f} s"
         )
     out = copy.deepcopy(motion)
     flight = landing_s - take_off_s
