@@ -1,5 +1,5 @@
 # The flip policy alone from its own start (Table 1 row 14 inside the orchestrator: not one of rows 16-26): rolling
-# at 2 m/s in Table S8(C)'s crouch, the flip at once, then drive once 3 s have passed in a safe state (both wheels
+# at 2 m/s in Table S8(C)'s crouch, the flip at once, then drive once its reference has ended in a safe state (both wheels
 # down, upright, small angular velocity). A sim-to-sim check of pi_f on plain MuJoCo beside the training simulator
 # (backend=newton); the full turn is read from a recording (docs/imitation_tasks.md, On the GPU).
 name: flip_alone
@@ -21,7 +21,7 @@ nodes:
   flip:  {policy: flip, commands: {phase: {phase: {}}}}
   drive: {policy: drive, commands: {twist: {joystick: {script: [[0.0, 1.0, 0.0]], clock: run}}}}
 edges:
-  - {from: flip, to: drive, when: {timer: 3.0, safe: {}}, then: {count: flips}}
+  - {from: flip, to: drive, when: {phase_done: {}, safe: {}}, then: {count: flips}}   # the reference ended (2.7 s)
 triggers:
   stop: {}                              # the user's safety button (not pressed in these runs)
 safety: {trigger: stop, to: drive}

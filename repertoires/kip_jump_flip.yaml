@@ -13,7 +13,7 @@ robot: {version: locked, head: mesh}
 policies:
   kip_up:   {file: export/kip_up.onnx, task: kip_up, symbol: pi_ku}
   jump:     {file: export/jump.onnx, task: jump, symbol: pi_j}
-  flip:     {file: export/flip.onnx, task: flip, symbol: pi_f}
+  flip:     {file: export/flip_from_drive.onnx, task: flip, symbol: pi_f}   # from a riding pose (docs/imitation_tasks.md)
   kip_down: {file: export/kip_down.onnx, task: kip_down, symbol: pi_kd}
   drive:    {file: export/drive.onnx, task: drive, symbol: pi_d}
 world:
@@ -37,9 +37,9 @@ edges:
     when:
       waypoint_reached: {list: loop, index: last, tolerance: 1.5}
       yaw_aligned: {target: table, tolerance: 0.2, symmetric: true}
-  - {from: flip, to: kip_down, when: {timer: 0.8, trigger: kip_down}, then: {count: loops}}
-  - {from: flip, to: drive, when: {timer: 0.8, trigger: drive}, then: {count: loops}}
-  - {from: flip, to: jump, when: {timer: 0.8}, then: {restart_waypoints: [loop], count: loops}}
+  - {from: flip, to: kip_down, when: {phase_done: {}, timer: 0.8, trigger: kip_down}, then: {count: loops}}
+  - {from: flip, to: drive, when: {phase_done: {}, timer: 0.8, trigger: drive}, then: {count: loops}}
+  - {from: flip, to: jump, when: {phase_done: {}, timer: 0.8}, then: {restart_waypoints: [loop], count: loops}}
   - {from: kip_down, to: idle, when: {timer: 0.8}}
 triggers:
   kip_up:   {at: [0.5]}

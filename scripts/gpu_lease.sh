@@ -5,10 +5,13 @@
 # not once per call. On the H200 lease of 2026-12-25, eight runs restarted in each of three calls trained for only
 # 8-9 of their 24 minutes: start-up ate the rest.
 #
-#   call 4 (carry [".ds3"]):  bash scripts/gpu_lease.sh start <train seconds> <wait seconds>
-#   calls 5.. (carry nothing): bash scripts/gpu_lease.sh collect <wait seconds>
+#   calls 1..n-1 (carry [".dsK"]): mkdir -p /tmp/dw && cp .dsK/* /tmp/dw/   (scripts/stage_device_site.sh made them)
+#   call n (carry the last .dsN):    bash scripts/gpu_lease.sh start <train seconds> <wait seconds>
+#   later calls (carry nothing):     bash scripts/gpu_lease.sh collect <wait seconds>
+# With B the budget_left_s after call n-1: start $((B - 200)) 540, collect 560, then collect until the runs end
+# (each stops itself `train seconds` after its start and writes its checkpoint).
 #
-# `start` installs the staged site (.ds3, after three calls that copied .ds0-.ds2 to /tmp/dw), seeds the runs from
+# `start` installs the staged site (the last .dsN, after the calls that copied the others to /tmp/dw), seeds the runs from
 # checkpoints/, starts them (each ends itself with a checkpoint `train seconds` after it started: run.stop_after_s),
 # then collects. `collect` waits up to `wait seconds` (less once every run has ended), then packs each run's config,
 # newest checkpoint, events and log into $OUT/<name>.tgz, the eighth run on in $OUT/rest.tgz (8 files come back).
@@ -33,7 +36,8 @@ launch() {  # <name> <train s> <task> <resume: a dir, "last" or "-"> [overrides.
 start() {
   local secs=$1
   if [ ! -d /tmp/site/warp ]; then
-    bash .ds3/device-install.sh > /tmp/install.log 2>&1 || { tail -5 /tmp/install.log; exit 2; }
+    local last; last=$(ls -d .ds[0-9] | sort -V | tail -1)
+    bash "$last/device-install.sh" > /tmp/install.log 2>&1 || { tail -5 /tmp/install.log; exit 2; }
   fi
   tail -1 /tmp/install.log
   [ -d "$LOGS" ] && { echo "runs already started on this machine: $(ls "$LOGS")"; return; }
@@ -42,16 +46,16 @@ start() {
   seed kip_up_gpu kip_up/kip_up
   seed three_point_turn_b_gpu turn_b/three_point_turn
   seed steerable_wheelie_gpu steerable_wheelie/steerable_wheelie
-  seed flip_gpu flip_from_drive/flip
+  seed flip_from_drive_cpu flip_from_drive/flip
   seed flip_gpu flip_table/flip
   launch jump "$secs" jump last
   launch jump_s1 "$secs" jump last "+env.actions.joints.params.scales={q_h: 1.0, q_n: 1.0}"  # docs/jump_tasks.md
   launch kip_up "$secs" kip_up last
   launch turn_b "$secs" three_point_turn last env.rewards.neck_near_zero.weight=0.0
   launch steerable_wheelie "$secs" steerable_wheelie last
-  # the flip from the drive policy's riding pose (neck ~1.77 rad) as well as from Table S8(C)'s crouch: Table 1 row 17
-  launch flip_from_drive "$secs" flip last "env.events.rsi.params.joint_pos_absolute.q_n=[0.05,1.9]" \
-    "env.events.rsi.params.joint_pos_absolute.q_h=[-0.3,-0.05]"   # docs/imitation_tasks.md (From the drive's pose)
+  # the flip from the drive policy's riding pose (neck ~1.77 rad) as well as from Table S8(C)'s crouch (its config
+  # carries the widened start): Table 1 row 17, docs/imitation_tasks.md (From the drive's pose)
+  launch flip_from_drive "$secs" flip last sim.device=cuda env.num_envs=4096
   launch lateral_jump0 "$secs" lateral_jump0 -      # pi_lj0: the lateral jump's pre-training (issue 21)
   # flip_table from the flat flip: its reference raised onto the 40 cm table (tasks/flip_table.yaml, docs/imitation_tasks.md)
   launch flip_table "$secs" flip last sim.num_obstacles=1 \

@@ -159,6 +159,7 @@ def test_a_recorded_episode_becomes_the_same_reference():
         (["motion", "flip", "out=x.npz", "generator.hight=1"], "generator flip: unknown setting 'hight' (did you mean"),
         (["motion", "record", "out=x.npz"], "motion record: missing checkpoint="),
         (["motion", "onto_table", "x.npz", "out=y.npz"], "motion onto_table: give the reference file, take_off="),
+        (["motion", "settle", "x.npz", "out=y.npz"], "motion settle: give the reference file and start="),
     ],
 )
 def test_imi_and_motion_errors_are_one_line(args, expect, capsys):
@@ -206,3 +207,27 @@ def test_a_flat_flip_made_to_land_on_a_table_rises_by_its_height_in_flight_only(
     args = ["motion", "onto_table", str(src), "height=0.4", *times]
     assert main([*args, f"out={out}"]) == 0
     assert ReferenceMotion.load(out).scene["table"]["height"] == 0.4
+
+
+def test_settle_brings_the_body_joints_to_the_default_pose_by_the_end_only_after_its_start():
+    """``settle``: unchanged before ``start``, every body joint at 0 at the end, continuous at ``start``, its
+    velocity the rate of its position; the base and the wheels untouched."""
+    from umv_lab.motion.retarget import settle
+
+    flat = flip_reference()
+    start = flat.meta["keyframes_s"]["landing"]
+    out = settle(flat, start)
+    before = flat.time < start
+    assert np.array_equal(out.joint_pos[before], flat.joint_pos[before])
+    body = [flat.joint_names.index(j) for j in ("q_h", "q_n", "q_s")]
+    assert np.allclose(out.joint_pos[-1, body], 0.0, atol=1e-6)
+    i = int(np.searchsorted(flat.time, start))
+    assert np.allclose(out.joint_pos[i, body], flat.joint_pos[i, body], atol=0.02)
+    np.testing.assert_allclose(
+        np.gradient(out.joint_pos[i:, body], flat.dt, axis=0)[1:-1], out.joint_vel[i + 1 : -1, body], atol=0.05
+    )
+    wheels = [flat.joint_names.index(j) for j in ("q_w", "q_f")]
+    assert np.array_equal(out.joint_pos[:, wheels], flat.joint_pos[:, wheels])
+    assert np.array_equal(out.base_pos, flat.base_pos)
+    with pytest.raises(ValueError, match="start"):
+        settle(flat, flat.duration + 1.0)

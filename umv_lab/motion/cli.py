@@ -33,13 +33,14 @@ MOTION_OPTIONS = Command(
         Option(
             "action",
             help="what to do",
-            choices=("flip", "lateral_jump", "record", "convert", "onto_table", "info"),
+            choices=("flip", "lateral_jump", "record", "convert", "onto_table", "settle", "info"),
             positional=True,
         ),
         Option("file", help="info, onto_table: a reference file; convert: a recorded episode (.npz)", positional=True),
         Option("height", "float", 0.4, "onto_table: the table's height [m]"),
         Option("take_off", "float", help="onto_table: the reference's take-off time [s]"),
         Option("landing", "float", help="onto_table: the reference's landing time [s]"),
+        Option("start", "float", help="settle: when the body joints start moving to 0 [s]"),
         Option("slot", "int", 0, "convert: which recorded env (its position in the recording)"),
         Option("out", help="flip, lateral_jump, record: the reference file to write (.npz)"),
         Option("robot_version", default="locked", help="flip: the robot", choices=("locked", "yoll")),
@@ -51,7 +52,7 @@ MOTION_OPTIONS = Command(
     overrides=True,
     usage="motion flip|lateral_jump out=<file.npz> [generator.<setting>=<value> ...] | record checkpoint=<run> "
     "out=<file.npz> [overrides] | convert <episode.npz> out=<file.npz> [slot=0] | onto_table <ref.npz> height=0.4 "
-    "take_off=<s> landing=<s> out=<file.npz> | info <file.npz>",
+    "take_off=<s> landing=<s> out=<file.npz> | settle <ref.npz> start=<s> out=<file.npz> | info <file.npz>",
 )
 
 
@@ -130,6 +131,15 @@ def run_motion(args: list[str]) -> int:
             raise ConfigError("motion onto_table: give the reference file, take_off=<s> and landing=<s>")
         try:
             motion = onto_table(ReferenceMotion.load(opts["file"]), opts["height"], opts["take_off"], opts["landing"])
+        except ValueError as e:
+            raise ConfigError(f"motion {e}") from None
+    elif action == "settle":
+        from umv_lab.motion.retarget import settle
+
+        if not opts["file"] or opts["start"] is None:
+            raise ConfigError("motion settle: give the reference file and start=<s>")
+        try:
+            motion = settle(ReferenceMotion.load(opts["file"]), opts["start"])
         except ValueError as e:
             raise ConfigError(f"motion {e}") from None
     elif action in ("flip", "lateral_jump"):

@@ -60,3 +60,30 @@ def onto_table(
         "scene": scene,
     }
     return out.validate("onto_table")
+
+
+def settle(motion: ReferenceMotion, start_s: float, joints: tuple[str, ...] = ("q_h", "q_n", "q_s")) -> ReferenceMotion:
+    """``motion`` whose ``joints`` move from where they are at ``start_s`` to 0 (the crouched default pose) by its
+    end, on a minimum-jerk curve (their velocities its rate); before ``start_s`` nothing changes. For a reference
+    that ends in a pose the next policy cannot start from (the probe's flip ends with the head folded at -2.8 rad,
+    where the drive policy fails: docs/imitation_tasks.md). ValueError for a start outside the motion or an unknown
+    joint."""
+    if not 0.0 <= start_s < motion.duration:
+        raise ValueError(f"settle: start ({start_s}) must lie in [0, {motion.duration:.2f}) s")
+    out = copy.deepcopy(motion)
+    span = motion.duration - start_s
+    u = (motion.time - start_s) / span
+    blend, rate = kf.minimum_jerk(u), _step_rate(u) / span
+    for name in joints:
+        pos, _ = motion.joint(name)
+        j = motion.joint_names.index(name)
+        held = float(np.interp(start_s, motion.time, pos))
+        after = motion.time >= start_s
+        out.joint_pos[after, j] = (held * (1.0 - blend[after])).astype(out.joint_pos.dtype)
+        out.joint_vel[after, j] = (-held * rate[after]).astype(out.joint_vel.dtype)
+    out.meta = {
+        **motion.meta,
+        "name": f"{motion.meta.get('name', 'motion')}_settled",
+        "source": f"settle({motion.meta.get('name', '?')}, start={start_s:g}, joints={','.join(joints)})",
+    }
+    return out.validate("settle")
