@@ -55,7 +55,9 @@ start() {
   launch steerable_wheelie "$secs" steerable_wheelie last
   # the flip from the drive policy's riding pose (neck ~1.77 rad) as well as from Table S8(C)'s crouch (its config
   # carries the widened start): Table 1 row 17, docs/imitation_tasks.md (From the drive's pose)
-  launch flip_from_drive "$secs" flip last sim.device=cuda env.num_envs=4096
+  # with the reference whose head unfolds after the landing (the drive fails from the folded head at -2.8 rad)
+  launch flip_from_drive "$secs" flip last sim.device=cuda env.num_envs=4096 \
+    env.commands.phase.params.reference=assets/references/flip_open_loop_settled.npz
   launch lateral_jump0 "$secs" lateral_jump0 -      # pi_lj0: the lateral jump's pre-training (issue 21)
   # flip_table from the flat flip: its reference raised onto the 40 cm table (tasks/flip_table.yaml, docs/imitation_tasks.md)
   launch flip_table "$secs" flip last sim.num_obstacles=1 \
