@@ -20,7 +20,7 @@
 set -uo pipefail
 phase=${1:?usage: gpu_lease.sh start <train s> <wait s> | collect <wait s>}
 export PYTHONPATH=/tmp/site:$PWD PYTHONUNBUFFERED=1 GIT_PYTHON_REFRESH=quiet
-LOGS=/tmp/lease            # per run: <name>/train.log, <name>/run (the run directory's path)
+LOGS=/tmp/lease            # per run: <name>/chunk.log; out/<name>/train.log (gpu_train_chunk.sh's log)
 C=${CHUNK_SCRIPT:-scripts/gpu_train_chunk.sh}  # CHUNK_SCRIPT: a stand-in, to try the lease logic off the device
 
 seed() { [ -d "/tmp/runs/$2/g0" ] || { mkdir -p "/tmp/runs/$2" && cp -r "checkpoints/$1" "/tmp/runs/$2/g0"; }; }  # <ckpt> <subdir>
@@ -54,8 +54,8 @@ start() {
   launch turn_b "$secs" three_point_turn last env.rewards.neck_near_zero.weight=0.0
   launch steerable_wheelie "$secs" steerable_wheelie last
   # the flip from the drive policy's riding pose (neck ~1.77 rad) as well as from Table S8(C)'s crouch (its config
-  # carries the widened start): Table 1 row 17, docs/imitation_tasks.md (From the drive's pose)
-  # with the reference whose head unfolds after the landing (the drive fails from the folded head at -2.8 rad)
+  # carries the widened start), on the reference whose head unfolds after the landing (the drive fails from the
+  # folded head at -2.8 rad): Table 1 row 17, docs/imitation_tasks.md
   launch flip_from_drive "$secs" flip last sim.device=cuda env.num_envs=4096 \
     env.commands.phase.params.reference=assets/references/flip_open_loop_settled.npz
   launch lateral_jump0 "$secs" lateral_jump0 -      # pi_lj0: the lateral jump's pre-training (issue 21)

@@ -144,7 +144,7 @@ def train_until(cfg: dict[str, Any], targets: list[Target], minutes: float) -> t
     """Train a new run of ``cfg`` until every target holds or ``minutes`` of wall-clock pass; the watch, the
     run directory and the wall-clock seconds (set-up and compilation included). A metric that no logged tag
     names after :data:`UNKNOWN_AFTER` iterations is a ConfigError naming the logged ones."""
-    from umv_lab.rl.train import StopTraining, train
+    from umv_lab.rl.train import StopTraining, stop_after, train
 
     watch, start, first = TargetWatch(targets), time.perf_counter(), []
 
@@ -158,10 +158,8 @@ def train_until(cfg: dict[str, Any], targets: list[Target], minutes: float) -> t
                 f"bench train: no logged metric named {', '.join(unknown)}"
                 f"{did_you_mean(unknown[0], watch.tags)}; logged: {', '.join(watch.tags)}"
             )
-        if time.perf_counter() - start > 60.0 * minutes:
-            raise StopTraining(f"time limit of {minutes:g} min")
 
-    run_dir = train(cfg, on_iteration=on_iteration)
+    run_dir = train(cfg, on_iteration=stop_after(60.0 * minutes, on_iteration, what="bench time limit"))
     return watch, run_dir, time.perf_counter() - start
 
 

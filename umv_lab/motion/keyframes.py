@@ -27,6 +27,12 @@ def minimum_jerk(s: np.ndarray) -> np.ndarray:
     return s**3 * (10.0 - 15.0 * s + 6.0 * s * s)
 
 
+def minimum_jerk_rate(s: np.ndarray) -> np.ndarray:
+    """d/ds of :func:`minimum_jerk`: ``30 s^2 - 60 s^3 + 30 s^4`` on (0, 1), 0 outside."""
+    inside = (s > 0.0) & (s < 1.0)
+    return np.where(inside, 30.0 * s**2 - 60.0 * s**3 + 30.0 * s**4, 0.0)
+
+
 def keyframe_curve(t: np.ndarray, times: Sequence[float], values: Sequence[float]) -> np.ndarray:
     """Values at ``t`` through keyframes ``(times[k], values[k])``, minimum-jerk between neighbours (held
     outside the first and last keyframe)."""

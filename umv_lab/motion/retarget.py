@@ -18,10 +18,19 @@ from umv_lab.motion import keyframes as kf
 from umv_lab.motion.reference import ReferenceMotion
 
 
-def _step_rate(u: np.ndarray) -> np.ndarray:
-    """d/du of :func:`~umv_lab.motion.keyframes.minimum_jerk` (0 outside [0, 1])."""
-    inside = (u > 0.0) & (u < 1.0)
-    return np.where(inside, 30.0 * u**2 - 60.0 * u**3 + 30.0 * u**4, 0.0)
+def _ramp(time: np.ndarray, start_s: float, span_s: float) -> tuple[np.ndarray, np.ndarray]:
+    """A minimum-jerk step from 0 at ``start_s`` to 1 ``span_s`` later, and its rate [1/s], at ``time``."""
+    u = (time - start_s) / span_s
+    return kf.minimum_jerk(u), kf.minimum_jerk_rate(u) / span_s
+
+
+def _derived(
+    motion: ReferenceMotion, out: ReferenceMotion, suffix: str, source: str, **meta: object
+) -> ReferenceMotion:
+    """``out`` named after ``motion`` with ``suffix``, its ``source`` and any other ``meta`` keys set, validated."""
+    name = motion.meta.get("name", "motion")
+    out.meta = {**motion.meta, "name": f"{name}_{suffix}", "source": source, **meta}
+    return out.validate(out.meta["name"])
 
 
 def onto_table(
@@ -43,23 +52,19 @@ def onto_table(
             f"<= the motion's {motion.duration:.2f} s"
         )
     out = copy.deepcopy(motion)
-    flight = landing_s - take_off_s
-    u = (motion.time - take_off_s) / flight
-    out.base_pos[:, 2] += (height * kf.minimum_jerk(u)).astype(out.base_pos.dtype)
-    out.base_lin_vel[:, 2] += (height * _step_rate(u) / flight).astype(out.base_lin_vel.dtype)
+    step, rate = _ramp(motion.time, take_off_s, landing_s - take_off_s)
+    out.base_pos[:, 2] += (height * step).astype(out.base_pos.dtype)
+    out.base_lin_vel[:, 2] += (height * rate).astype(out.base_lin_vel.dtype)
     x_land = float(np.interp(landing_s, motion.time, motion.base_pos[:, 0]))
     y_land = float(np.interp(landing_s, motion.time, motion.base_pos[:, 1]))
     edge = x_land - margin
     scene = dict(motion.scene)
     scene["table"] = {"center": [edge + length / 2.0, y_land], "half": [length / 2.0, width / 2.0], "height": height}
-    out.meta = {
-        **motion.meta,
-        "name": f"{motion.meta.get('name', 'motion')}_table{round(height * 100):d}",
-        "source": f"onto_table({motion.meta.get('name', '?')}, height={height:g}, take_off={take_off_s:g}, "
-        f"landing={landing_s:g}, margin={margin:g})",
-        "scene": scene,
-    }
-    return out.validate("onto_table")
+    source = (
+        f"onto_table({motion.meta.get('name', '?')}, height={height:g}, take_off={take_off_s:g}, "
+        f"landing={landing_s:g}, margin={margin:g})"
+    )
+    return _derived(motion, out, f"table{round(height * 100):d}", source, scene=scene)
 
 
 def settle(motion: ReferenceMotion, start_s: float, joints: tuple[str, ...] = ("q_h", "q_n", "q_s")) -> ReferenceMotion:
@@ -71,19 +76,13 @@ def settle(motion: ReferenceMotion, start_s: float, joints: tuple[str, ...] = ("
     if not 0.0 <= start_s < motion.duration:
         raise ValueError(f"settle: start ({start_s}) must lie in [0, {motion.duration:.2f}) s")
     out = copy.deepcopy(motion)
-    span = motion.duration - start_s
-    u = (motion.time - start_s) / span
-    blend, rate = kf.minimum_jerk(u), _step_rate(u) / span
+    blend, rate = _ramp(motion.time, start_s, motion.duration - start_s)
+    after = motion.time >= start_s
     for name in joints:
         pos, _ = motion.joint(name)
         j = motion.joint_names.index(name)
         held = float(np.interp(start_s, motion.time, pos))
-        after = motion.time >= start_s
         out.joint_pos[after, j] = (held * (1.0 - blend[after])).astype(out.joint_pos.dtype)
         out.joint_vel[after, j] = (-held * rate[after]).astype(out.joint_vel.dtype)
-    out.meta = {
-        **motion.meta,
-        "name": f"{motion.meta.get('name', 'motion')}_settled",
-        "source": f"settle({motion.meta.get('name', '?')}, start={start_s:g}, joints={','.join(joints)})",
-    }
-    return out.validate("settle")
+    source = f"settle({motion.meta.get('name', '?')}, start={start_s:g}, joints={','.join(joints)})"
+    return _derived(motion, out, "settled", source)

@@ -82,10 +82,12 @@ def stops_as_keyboard_interrupt(deferred: bool = False) -> Iterator[StopRequest]
             signal.signal(sig, handler)
 
 
-def stop_after(seconds: float | None, hook: IterationHook | None) -> IterationHook | None:
+def stop_after(
+    seconds: float | None, hook: IterationHook | None, what: str = "run.stop_after_s"
+) -> IterationHook | None:
     """``hook`` followed by a wall-clock limit: the first iteration that ends ``seconds`` after this call raises
     :class:`StopTraining` (a checkpoint, a normal return). For chunked runs under a hard time limit, where a
-    stop by signal depends on the signal being delivered and handled in time."""
+    stop by signal depends on the signal being delivered and handled in time; ``what`` names the limit in messages."""
     if seconds is None:
         return hook
     try:
@@ -93,14 +95,14 @@ def stop_after(seconds: float | None, hook: IterationHook | None) -> IterationHo
     except (TypeError, ValueError):
         limit = 0.0
     if not limit > 0:
-        raise ConfigError(f"run.stop_after_s must be a positive number of seconds, got {seconds!r}")
+        raise ConfigError(f"{what} must be a positive number of seconds, got {seconds!r}")
     deadline = time.monotonic() + limit
 
     def on_iteration(it: int, scalars: dict[str, float], logger: Any) -> None:
         if hook is not None:
             hook(it, scalars, logger)
         if time.monotonic() >= deadline:
-            raise StopTraining(f"run.stop_after_s={limit:g} s reached")
+            raise StopTraining(f"{what}={limit:g} s reached")
 
     return on_iteration
 
