@@ -41,18 +41,17 @@ start() {
   fi
   tail -1 /tmp/install.log
   [ -d "$LOGS" ] && { echo "runs already started on this machine: $(ls "$LOGS")"; return; }
-  seed jump_gpu jump/jump
   seed jump_s1_gpu jump_s1/jump
-  seed kip_up_gpu kip_up/kip_up
-  seed three_point_turn_b_gpu turn_b/three_point_turn
   seed steerable_wheelie_gpu steerable_wheelie/steerable_wheelie
   seed flip_from_drive_cpu flip_from_drive/flip
   seed flip_gpu flip_table/flip
-  launch jump "$secs" jump last
+  # not resumed this lease: jump (scale 0.1), kip_up and turn_b, stalled (docs/jump_tasks.md, kip_tasks.md, guided_tasks.md)
   launch jump_s1 "$secs" jump last "+env.actions.joints.params.scales={q_h: 1.0, q_n: 1.0}"  # docs/jump_tasks.md
-  launch kip_up "$secs" kip_up last
-  launch turn_b "$secs" three_point_turn last env.rewards.neck_near_zero.weight=0.0
+  # the kip up from scratch, half its episodes started along the open-loop kip (docs/kip_tasks.md, Started mid-kip)
+  launch kip_up_rsi "$secs" kip_up - "+env.events.kip_rsi={func: recorded_state_init, mode: reset, \
+params: {path: assets/references/kip_up_open_loop_states.npz, fraction: 0.5}}"
   launch steerable_wheelie "$secs" steerable_wheelie last
+  launch autonomous_wheelie "$secs" autonomous_wheelie -  # pi_aw (issue 22)
   # the flip from the drive policy's riding pose (neck ~1.77 rad) as well as from Table S8(C)'s crouch (its config
   # carries the widened start), on the reference whose head unfolds after the landing (the drive fails from the
   # folded head at -2.8 rad): Table 1 row 17, docs/imitation_tasks.md

@@ -181,7 +181,7 @@ def test_eval_suite_kip_runs_an_untrained_policy(tmp_path, capsys):
 
 def test_recorded_states_restore_the_worlds_exactly(kip_env):
     """A captured state written back (world i from state i mod M) gives the same next steps as the original."""
-    from umv_lab.eval.start_states import StartStates
+    from umv_lab.envs.start_states import StartStates
 
     env = kip_env
     env.reset()
@@ -204,10 +204,45 @@ def test_recorded_states_restore_the_worlds_exactly(kip_env):
         StartStates(saved.joint_q[:, :-1], saved.joint_qd, saved.joint_names[:-1]).apply(env)
 
 
+def test_recorded_state_init_starts_episodes_mid_stunt(kip_env, tmp_path):
+    """The event puts the chosen worlds in recorded states, and their reset starts with the trigger fired as long
+    ago as recorded; with fraction 0 the worlds keep the task's reset."""
+    from umv_lab.envs.start_states import StartStates
+    from umv_lab.mdp.recorded_starts import recorded_state_init
+
+    env = kip_env
+    env.reset()
+    for _ in range(10):
+        env.step(torch.rand(env.num_envs, env.action_manager.action_dim) * 2 - 1)
+    recorded = StartStates.capture(env)
+    path = str(tmp_path / "states.npz")
+    recorded.save(path, time_since_trigger=[0.4, 0.6])
+    env.command_manager.term("stunt").set_trigger_range((1.0, 1.0))
+    everyone = torch.ones(env.num_envs, dtype=torch.bool)
+    env.reset()
+    start = env.robot.joint_q.clone()
+    recorded_state_init(env, everyone, path, fraction=0.0)
+    env.command_manager.reset(everyone)
+    assert torch.equal(env.robot.joint_q, start) and (env.command_manager.get("stunt") == 0).all()
+    recorded_state_init(env, everyone, path, fraction=1.0)
+    env.command_manager.reset(everyone)
+    trigger = env.command_manager.term("stunt")
+    for w in range(env.num_envs):
+        row = [torch.equal(env.robot.joint_q[w], recorded.joint_q[m]) for m in range(recorded.count)]
+        assert any(row), f"world {w} starts in a recorded state"
+        assert abs(float(trigger.time_since_trigger[w]) - (0.4, 0.6)[row.index(True)]) < 1e-6
+    assert (env.command_manager.get("stunt") == 1).all(), "the trigger has fired"
+    assert (start[:, 2] - env.robot.joint_q[:, 2]).abs().max() > 1e-3, "the recorded states differ from the reset"
+    env.command_manager.reset(everyone)  # the next reset draws its trigger again
+    assert (trigger.time_since_trigger == -1.0).all()
+    with pytest.raises(FileNotFoundError, match="no file"):
+        recorded_state_init(env, everyone, str(tmp_path / "missing.npz"), fraction=1.0)
+
+
 def test_kip_loop_starts_the_kip_up_from_the_kip_down_end_states(kip_env):
     """evaluate_kip(start=...) starts every world from the recorded states, not from the task's reset.
     (Last in the module: the evaluation switches the shared env to evaluation mode.)"""
-    from umv_lab.eval.start_states import StartStates
+    from umv_lab.envs.start_states import StartStates
 
     env = kip_env
     env.reset()

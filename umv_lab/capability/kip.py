@@ -9,8 +9,9 @@ Score: the base's height rise, plus 2 when the robot ends upright on both wheels
 
 With ``rules=true`` every termination of the task is on at its final threshold and a world that breaks one fails.
 
-``python -m umv_lab.capability.kip [population=64] [iterations=12] [rules=false] [out=<file.json>]`` (2-core CPU:
-under a minute per 12 iterations of 64).
+``python -m umv_lab.capability.kip [population=64] [iterations=12] [rules=false] [out=<file.json>]
+[record=<states.npz>]`` (2-core CPU: under a minute per 12 iterations of 64). ``record`` keeps the states along the
+best kip, which ``recorded_state_init`` starts kip-up episodes from.
 """
 
 from __future__ import annotations
@@ -25,6 +26,7 @@ import torch
 
 from umv_lab.capability.cli import print_json
 from umv_lab.cli.options import Command, Option
+from umv_lab.envs.start_states import StartStates
 
 KNOTS = 6
 SEGMENT_S = 0.15  # s per knot: the whole profile spans 0.9 s (hardware kip up: about 0.8 s [P orchestrator])
@@ -108,8 +110,9 @@ class ProbeResult:
     evaluations: int
 
 
-def rollout(env: Any, params: torch.Tensor) -> tuple[torch.Tensor, dict[str, Any]]:
-    """Run profiles ``params (N, 3 * KNOTS)`` in [-1, 1] from the start pose; scores ``(N,)`` and per-world records."""
+def rollout(env: Any, params: torch.Tensor, trace: list | None = None) -> tuple[torch.Tensor, dict[str, Any]]:
+    """Run profiles ``params (N, 3 * KNOTS)`` in [-1, 1] from the start pose; scores ``(N,)`` and per-world records.
+    With ``trace`` (a list), world 0's state after each step from the profile's start on is appended to it."""
     from umv_lab.mdp.pose import no_load_speed
 
     n = env.num_envs
@@ -132,8 +135,10 @@ def rollout(env: Any, params: torch.Tensor) -> tuple[torch.Tensor, dict[str, Any
     tq = torch.tensor([cols["q_h"], cols["q_n"]])
     zero = torch.zeros(n, 4)
     plan = [zero] * hold + [actions[:, k] for k in range(KNOTS) for _ in range(seg)] + [actions[:, -1]] * tail
-    for a in plan:
+    for step, a in enumerate(plan):
         _, _, dones, _ = env.step(a)
+        if trace is not None and step >= hold:
+            trace.append(StartStates.capture(env, torch.arange(n) == 0))
         ended_by |= env.termination_manager.table & (dones & ~failed).unsqueeze(1)
         failed |= dones
         peak_z = torch.maximum(peak_z, robot.root_pos[:, 2])
@@ -166,6 +171,15 @@ def rollout(env: Any, params: torch.Tensor) -> tuple[torch.Tensor, dict[str, Any
     }
 
 
+def _save_trace(trace: list[StartStates], step_dt: float, path: str) -> None:
+    """One state per policy step of the profile and its settle, the trigger taken at the profile's start."""
+    states = StartStates(
+        torch.cat([t.joint_q for t in trace]), torch.cat([t.joint_qd for t in trace]), trace[0].joint_names
+    )
+    states.save(path, time_since_trigger=[(i + 1) * step_dt for i in range(states.count)])
+    print(f"wrote {states.count} states along the kip to {path}", flush=True)
+
+
 def _scales(env: Any) -> torch.Tensor:
     """The action term's scales ``(A,)`` (Table S2(A), pose column)."""
     from umv_lab.robot import params as robot_params
@@ -174,9 +188,16 @@ def _scales(env: Any) -> torch.Tensor:
 
 
 def probe(
-    population: int = 64, iterations: int = 12, elites: int = 8, seed: int = 0, rules: bool = False
+    population: int = 64,
+    iterations: int = 12,
+    elites: int = 8,
+    seed: int = 0,
+    rules: bool = False,
+    record: str | None = None,
 ) -> ProbeResult:
-    """Search open-loop kips from the inverted start pose; the best one, rolled out again for its figures."""
+    """Search open-loop kips from the inverted start pose; the best one, rolled out again for its figures. With
+    ``record``, the states of that rollout from the profile's start to its end are written to this ``.npz`` file
+    (``StartStates``, with ``time_since_trigger``: the kip up's ``recorded_state_init`` starts episodes there)."""
     from umv_lab.capability.cem import cross_entropy_search
 
     env = kip_env(population, rules=rules)
@@ -198,7 +219,10 @@ def probe(
     )
     seconds = time.perf_counter() - t0
     best = res.best_params[0]
-    score, rec = rollout(env, best.expand(population, -1).contiguous())
+    trace: list[StartStates] = []
+    score, rec = rollout(env, best.expand(population, -1).contiguous(), trace)
+    if record:
+        _save_trace(trace, env.step_dt, record)
     f = rec["final"]
     return ProbeResult(
         score=float(score[0]),
@@ -229,6 +253,7 @@ OPTIONS = Command(
         Option("iterations", "int", 12, "search iterations", positive=True),
         Option("rules", "bool", False, "every termination of the task on at its final threshold"),
         Option("out", help="also write the best kip's figures to this JSON file"),
+        Option("record", help="write the states along the best kip to this .npz file (recorded_state_init)"),
     ),
     usage="[name=value ...]",
     program="python -m umv_lab.capability.kip",
@@ -241,7 +266,7 @@ def main(argv: list[str]) -> int:
     if opts is None:
         return 2
     print("start pose at rest (zero actions, 2 s):", json.dumps(settle(), indent=1), flush=True)
-    result = probe(opts["population"], opts["iterations"], rules=opts["rules"])
+    result = probe(opts["population"], opts["iterations"], rules=opts["rules"], record=opts["record"])
     print_json(asdict(result), opts["out"])
     return 0
 

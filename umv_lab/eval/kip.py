@@ -22,7 +22,7 @@ from typing import Any
 
 import torch
 
-from umv_lab.eval.start_states import StartStates
+from umv_lab.envs.start_states import StartStates
 from umv_lab.rl.policy import act
 
 WINDOW_S = 0.8  # s: the orchestrator's time for a kip [P]

@@ -16,6 +16,7 @@ from umv_lab.mdp import (  # noqa: F401  (importing registers the terms)
     imitation_terminations,
     observations,
     pose,
+    recorded_starts,
     rewards,
     terminations,
     terrain,

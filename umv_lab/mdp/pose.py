@@ -47,6 +47,8 @@ class StuntTrigger:
         self.elapsed = torch.zeros(n, device=dev)
         self.trigger_time = torch.zeros(n, device=dev)
         self.command = torch.zeros(n, 1, device=dev)
+        self._fired = torch.zeros(n, dtype=torch.bool, device=dev)  # start the next episode already triggered
+        self._fired_since = torch.zeros(n, device=dev)  # ... this long [s] ago
         self.reset(torch.ones(n, dtype=torch.bool, device=dev))
 
     @property
@@ -58,6 +60,12 @@ class StuntTrigger:
         """Draw later episodes' trigger times from ``U[trigger_s]`` (an evaluation fixes them)."""
         self.trigger_s = (float(trigger_s[0]), float(trigger_s[1]))
 
+    def start_fired(self, env_mask: torch.Tensor, since: torch.Tensor) -> None:
+        """Start the worlds in ``env_mask (N,)`` (being reset: events run before the commands' reset) with the
+        trigger fired ``since (N,)`` seconds ago, as if their episode began mid-stunt (``recorded_state_init``)."""
+        self._fired |= env_mask
+        self._fired_since.copy_(torch.where(env_mask, since, self._fired_since))
+
     def _refresh(self) -> None:
         self.command[:, 0] = (self.elapsed >= self.trigger_time).float()
 
@@ -67,7 +75,9 @@ class StuntTrigger:
 
     def reset(self, env_mask: torch.Tensor) -> dict[str, torch.Tensor]:
         draw = uniform(self.env.num_envs, self.trigger_s, self.env.device)
+        draw = torch.where(self._fired, -self._fired_since, draw)
         self.trigger_time.copy_(torch.where(env_mask, draw, self.trigger_time))
+        self._fired &= ~env_mask
         self.elapsed.masked_fill_(env_mask, 0.0)
         self._refresh()
         return {}
