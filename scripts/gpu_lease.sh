@@ -42,14 +42,17 @@ start() {
   tail -1 /tmp/install.log
   [ -d "$LOGS" ] && { echo "runs already started on this machine: $(ls "$LOGS")"; return; }
   seed jump_s1_gpu jump_s1/jump
+  seed jump_gpu jump_ent0/jump
   seed steerable_wheelie_gpu steerable_wheelie/steerable_wheelie
   seed flip_from_drive_cpu flip_from_drive/flip
   seed flip_gpu flip_table/flip
-  # not resumed this lease: jump (scale 0.1), kip_up and turn_b, stalled (docs/jump_tasks.md, kip_tasks.md, guided_tasks.md)
+  # not resumed as they were: jump (scale 0.1), kip_up and turn_b, stalled (docs/jump_tasks.md, kip_tasks.md,
+  # guided_tasks.md). The jump without the entropy bonus: its action std grew to 2.2-4.2 (steering 2.2 rad of noise)
+  launch jump_ent0 "$secs" jump last agent.algorithm.entropy_coef=0.0
   launch jump_s1 "$secs" jump last "+env.actions.joints.params.scales={q_h: 1.0, q_n: 1.0}"  # docs/jump_tasks.md
   # the kip up from scratch, half its episodes started along the open-loop kip (docs/kip_tasks.md, Started mid-kip)
   launch kip_up_rsi "$secs" kip_up - "+env.events.kip_rsi={func: recorded_state_init, mode: reset, \
-params: {path: assets/references/kip_up_open_loop_states.npz, fraction: 0.5}}"
+training_only: true, params: {path: assets/references/kip_up_open_loop_states.npz, fraction: 0.5}}"
   launch steerable_wheelie "$secs" steerable_wheelie last
   launch autonomous_wheelie "$secs" autonomous_wheelie -  # pi_aw (issue 22)
   # the flip from the drive policy's riding pose (neck ~1.77 rad) as well as from Table S8(C)'s crouch (its config

@@ -235,8 +235,28 @@ def test_recorded_state_init_starts_episodes_mid_stunt(kip_env, tmp_path):
     assert (start[:, 2] - env.robot.joint_q[:, 2]).abs().max() > 1e-3, "the recorded states differ from the reset"
     env.command_manager.reset(everyone)  # the next reset draws its trigger again
     assert (trigger.time_since_trigger == -1.0).all()
+    recorded_state_init(env, everyone, path, fraction=1.0, until_s=0.5)  # the state at 0.6 s left out
+    env.command_manager.reset(everyone)
+    assert torch.equal(env.robot.joint_q, recorded.joint_q[[0] * env.num_envs])
+    assert torch.allclose(trigger.time_since_trigger, torch.tensor(0.4))
     with pytest.raises(FileNotFoundError, match="no file"):
         recorded_state_init(env, everyone, str(tmp_path / "missing.npz"), fraction=1.0)
+
+
+def test_eval_suite_kip_reach_bins_the_recorded_states(tmp_path, capsys):
+    """suite=kip_reach starts the kip up from every recorded state, binned by time after the trigger."""
+    import json
+
+    from umv_lab.cli.main import main
+
+    states = "assets/references/kip_up_open_loop_states.npz"
+    assert main(["eval", "checkpoint=untrained:kip_up", "suite=kip_reach", "sim.device=cpu"]) == 2
+    assert "needs start_from=<states.npz>" in capsys.readouterr().err
+    args = ["eval", "checkpoint=untrained:kip_up", "suite=kip_reach", f"start_from={states}", "repeats=2"]
+    assert main([*args, "sim.device=cpu", f"out={tmp_path}"]) == 0
+    result = json.loads((tmp_path / "kip_reach.json").read_text())
+    assert sum(result["states"]) == 98, "every recorded state falls in one bin"
+    assert all(0.0 <= s <= 1.0 for s in result["success_rate"])
 
 
 def test_kip_loop_starts_the_kip_up_from_the_kip_down_end_states(kip_env):

@@ -177,6 +177,23 @@ def test_interval_events_fire_per_environment_timer():
         EventManager(env, {"x": {"func": "test_count", "mode": "sometimes"}})
 
 
+def test_training_only_events_stop_in_evaluation_mode():
+    env = StandIn(n=4)
+    em = EventManager(
+        env,
+        {
+            "start": {"func": "test_count", "mode": "reset"},
+            "helper": {"func": "test_count", "mode": "reset", "training_only": True},
+        },
+    )
+    everyone = torch.ones(4, dtype=torch.bool)
+    em.apply("reset", everyone)
+    assert env.events_seen.tolist() == [2.0] * 4, "both run while training"
+    em.disable_training_only()
+    em.apply("reset", everyone)
+    assert env.events_seen.tolist() == [3.0] * 4, "only the task's own start runs in evaluation"
+
+
 class _Successes:
     """A command term whose latest-episode success the test controls."""
 

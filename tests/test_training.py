@@ -79,5 +79,8 @@ def test_a_wall_clock_limit_ends_the_run_with_a_checkpoint(tmp_path):
     assert [p.name for p in checkpoints(run_dir)] == ["model_0.pt"]
     assert "stop_after_s" not in yaml.safe_load((run_dir / "config.yaml").read_text())["run"]
     for bad in (0, -5, "soon"):
-        with pytest.raises(ConfigError, match=r"run\.stop_after_s"):
+        with pytest.raises(ConfigError, match=r"run\.stop_after_s must be a positive number"):
             train(load_run_config([f"resume={run_dir}", f"run.stop_after_s={bad}"]))
+    # a resumed run takes the limit too (its saved config has no such key: the chunk scripts resume this way)
+    assert train(load_run_config([f"resume={run_dir}", "run.stop_after_s=1e-6"])) == run_dir
+    assert [p.name for p in checkpoints(run_dir)] == ["model_0.pt", "model_1.pt"]

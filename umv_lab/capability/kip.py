@@ -11,7 +11,8 @@ With ``rules=true`` every termination of the task is on at its final threshold a
 
 ``python -m umv_lab.capability.kip [population=64] [iterations=12] [rules=false] [out=<file.json>]
 [record=<states.npz>]`` (2-core CPU: under a minute per 12 iterations of 64). ``record`` keeps the states along the
-best kip, which ``recorded_state_init`` starts kip-up episodes from.
+best kip, which ``recorded_state_init`` starts kip-up episodes from; ``audit=true`` prints the task's per-term
+returns of resting on the head and of that kip (``reward_audit``).
 """
 
 from __future__ import annotations
@@ -246,6 +247,48 @@ def probe(
     )
 
 
+def reward_audit(env: Any, profile: torch.Tensor, seconds: float = 5.0) -> dict[str, dict[str, float]]:
+    """The task's per-term returns (weight x dt summed, mean over the worlds, nominal physics, terminations off)
+    over ``seconds`` with the trigger at ``HOLD_S``, for zero actions (resting on the head), for the open-loop
+    kip ``profile`` with its last knot held, and for that kip followed by zero setpoints."""
+    n, steps = env.num_envs, round(seconds / env.step_dt)
+    env.command_manager.term("stunt").set_trigger_range((HOLD_S, HOLD_S))
+    for name in env.termination_manager.names:
+        env.termination_manager.set_enabled(name, False)
+    knots = profile.view(KNOTS, 3)
+    cols = {j: env.sim.actuator.joint_names.index(j) for j in ("q_w", "q_h", "q_n")}
+    setpoints = torch.zeros(KNOTS, len(env.sim.actuator.joint_names))
+    for c, (joint, full) in enumerate((("q_n", FULL_EFFORT), ("q_h", FULL_EFFORT), ("q_w", WHEEL_SPEED))):
+        setpoints[:, cols[joint]] = knots[:, c] * full
+    actions = setpoints / _scales(env)
+    hold, seg = round(HOLD_S / env.step_dt), round(SEGMENT_S / env.step_dt)
+    zero = torch.zeros(n, actions.shape[1])
+
+    def kip(t: int, then: torch.Tensor | None) -> torch.Tensor:
+        if t < hold:
+            return zero
+        k = (t - hold) // seg
+        if k >= KNOTS and then is not None:
+            return then
+        return actions[min(k, KNOTS - 1)].expand(n, -1)
+
+    plans = {
+        "zero_actions": lambda t: zero,
+        "kip_last_knot_held": lambda t: kip(t, None),
+        "kip_then_zero": lambda t: kip(t, zero),
+    }
+    rm, out = env.reward_manager, {}
+    for label, plan in plans.items():
+        env.reset()
+        sums = torch.zeros(n, len(rm.names))
+        for t in range(steps):
+            env.step(plan(t))
+            sums += rm.step_table
+        means = sums.mean(0)
+        out[label] = {"return": float(means.sum()), **{k: round(float(v), 3) for k, v in zip(rm.names, means)}}
+    return out
+
+
 OPTIONS = Command(
     "kip probe",
     (
@@ -254,6 +297,7 @@ OPTIONS = Command(
         Option("rules", "bool", False, "every termination of the task on at its final threshold"),
         Option("out", help="also write the best kip's figures to this JSON file"),
         Option("record", help="write the states along the best kip to this .npz file (recorded_state_init)"),
+        Option("audit", "bool", False, "also print the task's per-term returns of resting and of the best kip"),
     ),
     usage="[name=value ...]",
     program="python -m umv_lab.capability.kip",
@@ -268,6 +312,9 @@ def main(argv: list[str]) -> int:
     print("start pose at rest (zero actions, 2 s):", json.dumps(settle(), indent=1), flush=True)
     result = probe(opts["population"], opts["iterations"], rules=opts["rules"], record=opts["record"])
     print_json(asdict(result), opts["out"])
+    if opts["audit"]:
+        audit = reward_audit(kip_env(8), torch.tensor(result.profile))
+        print("reward audit (5 s, trigger at 0.2 s):", json.dumps(audit, indent=1))
     return 0
 
 

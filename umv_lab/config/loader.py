@@ -249,7 +249,8 @@ def load_run_config(args: list[str]) -> dict[str, Any]:
         if not path.is_file():
             raise ConfigError(f"resume: '{run_dir}' is not a run directory (no config.yaml there)")
         cfg = read_run_config(path)
-        cfg["run"]["resume_dir"] = str(run_dir)
+        # keys of this command that a run's config does not keep (stop_after_s) or that came after it was written
+        cfg["run"] = {**RUN_DEFAULTS, **(cfg.get("run") or {}), "resume_dir": str(run_dir)}
     elif opts["task"]:
         cfg = compose_task(opts["task"], opts["curriculum"])
     else:

@@ -239,10 +239,12 @@ class ManagerBasedRlEnv:
         return self.obs
 
     def set_evaluation_mode(self) -> None:
-        """Run as a deployed policy: no curriculum, no interval events (pushes), no time-outs, every termination
-        term on (the state at the end of training: Table S10's switches have all been made)."""
+        """Run as a deployed policy: no curriculum, no interval events (pushes), no training-only events (starts
+        that are not the task's), no time-outs, every termination term on (the state at the end of training: Table
+        S10's switches have all been made)."""
         self.curriculum_manager.disable()
         self.event_manager.disable_mode("interval")
+        self.event_manager.disable_training_only()
         self.termination_manager.enable_all()
         self.max_episode_length = NO_TIME_OUT
         self.invalidate_step_graph()  # the time-out length is baked into a captured step

@@ -7,7 +7,8 @@ driven along waypoint lists, or laps of an oval with two 75 cm tables (consecuti
 ``out`` receives ``<suite>.json`` and, for the ablation, ``jump_ablation.png``.
 Pose policies (kip_up, kip_down): ``suite=kip repeats=<episodes> out=<dir>``: success rate, peak base height and
 peak motor power (``umv_lab/eval/kip.py``); ``suite=kip_loop start_from=<kip down>``: the kip up from the kip
-down's recorded end states. ``umv eval --help`` lists the options.
+down's recorded end states; ``suite=kip_reach start_from=<states.npz>``: the kip up from states recorded along a kip
+(``python -m umv_lab.capability.kip record=``), by their time after the trigger. ``umv eval --help`` lists the options.
 Imitation policies (flip, flip_table, lateral_jump; also pi_lj0): ``suite=flip|flip_table|lateral_jump``
 (``umv_lab/eval/flip.py``, ``umv_lab/eval/lateral_jump.py``).
 Wheelie policies (steerable_wheelie, autonomous_wheelie): ``suite=wheelie`` (``umv_lab/eval/wheelie.py``).
@@ -27,7 +28,7 @@ from umv_lab.eval.report import report
 
 SUITES = (
     *("ablation", "courses", "laps"),  # waypoint (jump, multi_jump)
-    *("kip", "kip_loop"),  # pose (kip_up, kip_down)
+    *("kip", "kip_loop", "kip_reach"),  # pose (kip_up, kip_down)
     *("hop", "turn", "hop_sweep"),  # guided (hop, three_point_turn; the sweep: a folder of hop runs)
     *("flip", "flip_table", "lateral_jump"),  # imitation (and pi_lj0)
     "wheelie",  # steerable_wheelie, autonomous_wheelie
@@ -70,7 +71,11 @@ OPTIONS = Command(
             " what a checkpoint before Table S10's switches trained with) [default all]",
             choices=("all", "task"),
         ),
-        Option("start_from", help="kip_loop: the kip-down checkpoint whose end states start the kip up"),
+        Option(
+            "start_from",
+            help="kip_loop: the kip-down checkpoint whose end states start the kip up; kip_reach: a file of states"
+            " recorded along a kip (python -m umv_lab.capability.kip record=<file>)",
+        ),
     ),
     overrides=True,
     usage="eval checkpoint=<run dir|model.pt|untrained:<task>> [options] [overrides]",
@@ -198,16 +203,32 @@ def _run_kip(opts: dict[str, Any], overrides: list[str]) -> int:
     from umv_lab.rl.policy import load_trained
 
     suite = opts["suite"] or "kip"
-    if suite not in ("kip", "kip_loop"):
-        raise ConfigError(f"eval: pose policies have suite=kip or kip_loop, not '{suite}'")
+    if suite not in ("kip", "kip_loop", "kip_reach"):
+        raise ConfigError(f"eval: pose policies have suite=kip, kip_loop or kip_reach, not '{suite}'")
     if opts["env.num_envs"]:
         raise ConfigError(f"eval: suite={suite} sizes the batch itself; use repeats=<episodes>")
     if suite == "kip_loop" and not opts["start_from"]:
         raise ConfigError(
             "eval: suite=kip_loop needs start_from=<kip-down run dir | model_<it>.pt | untrained:kip_down>"
         )
+    if suite == "kip_reach" and not opts["start_from"]:
+        raise ConfigError(
+            "eval: suite=kip_reach needs start_from=<states.npz> (python -m umv_lab.capability.kip record=)"
+        )
     episodes = opts["repeats"] or 500
     cfg, env, actor = load_trained(opts["checkpoint"], [f"env.num_envs={episodes}", *overrides])
+    if suite == "kip_reach":
+        import torch
+
+        from umv_lab.envs.start_states import StartStates
+
+        states, extra = StartStates.load(opts["start_from"])
+        if "time_since_trigger" not in extra:
+            raise ConfigError(f"eval: {opts['start_from']} has no time_since_trigger (not written by kip record=)")
+        reach = kip.evaluate_kip_reach(env, actor, states, torch.as_tensor(extra["time_since_trigger"]))
+        print(f"kip reach of {opts['checkpoint']} ({cfg['task']}) from {opts['start_from']}, {episodes} worlds a bin:")
+        report(reach, opts["checkpoint"], "kip_reach", opts["out"])
+        return 0
     if suite == "kip_loop":
         return _run_kip_loop(opts, overrides, (cfg, env, actor), episodes)
     result = kip.evaluate_kip(env, actor, kip.goal_of(cfg))

@@ -16,6 +16,7 @@ over all substeps beside it).
 
 from __future__ import annotations
 
+import itertools
 import math
 from dataclasses import dataclass
 from typing import Any
@@ -194,3 +195,53 @@ def evaluate_kip_loop(
         )
     ends = StartStates(first.end_states.joint_q[ok], first.end_states.joint_qd[ok], first.end_states.joint_names)
     return first, evaluate_kip(*up, "upright", trigger_s=trigger_s, start=ends)
+
+
+REACH_BINS_S = (0.0, 0.1, 0.2, 0.3, 0.45, 0.6, 0.9, 2.0)  # s after the trigger: the probe's kip pushes for ~0.9 s
+
+
+@dataclass
+class KipReach:
+    """Success of a kip up started from recorded states along a kip, per bin of their time since the trigger."""
+
+    bins: list[tuple[float, float]]
+    states: list[int]  # recorded states in each bin
+    success: list[float]
+    terminated: list[float]
+    terminations: list[dict[str, int]]
+
+    def summary(self) -> dict[str, Any]:
+        return {
+            "bins_s": [list(b) for b in self.bins],
+            "states": self.states,
+            "success_rate": self.success,
+            "terminated_rate": self.terminated,
+            "terminations": self.terminations,
+        }
+
+    def table(self) -> str:
+        rows = [
+            f"| {lo:.2f}-{hi:.2f} | {m} | {s:.2f} | {t:.2f} {c or ''} |"
+            for (lo, hi), m, s, t, c in zip(self.bins, self.states, self.success, self.terminated, self.terminations)
+        ]
+        head = "| s after the trigger | states | success | terminated |\n|---|---|---|---|"
+        return "\n".join([head, *rows])
+
+
+def evaluate_kip_reach(env: Any, actor: Any, states: StartStates, since: torch.Tensor) -> KipReach:
+    """How far back along a recorded kip the policy completes it: for each bin of ``REACH_BINS_S``, every world
+    starts from one of the bin's states (``since (M,)``: each state's time after the trigger) with the trigger
+    firing at once, and the kip-up verdict is taken 1.8 s later (``evaluate_kip``)."""
+    out = KipReach([], [], [], [], [])
+    for lo, hi in itertools.pairwise(REACH_BINS_S):
+        rows = ((since > lo) & (since <= hi)).nonzero().flatten()
+        if len(rows) == 0:
+            continue
+        sub = StartStates(states.joint_q[rows], states.joint_qd[rows], states.joint_names)
+        r = evaluate_kip(env, actor, "upright", trigger_s=0.0, start=sub)
+        out.bins.append((lo, hi))
+        out.states.append(len(rows))
+        out.success.append(round(float(r.success.float().mean()), 3))
+        out.terminated.append(round(float(r.failed.float().mean()), 3))
+        out.terminations.append(r.termination_counts)
+    return out

@@ -17,12 +17,21 @@ class EventManager:
 
     ``startup`` terms run once for all environments when the environment is built, ``reset`` terms for
     the environments being reset, ``interval`` terms (pushes) for each environment when its own timer,
-    drawn from ``interval_s: [lo, hi]``, expires.
+    drawn from ``interval_s: [lo, hi]``, expires. A term with ``training_only: true`` (a start that helps
+    training but is not the task's, such as ``recorded_state_init``) is skipped once :meth:`disable_training_only`
+    has been called (evaluation mode).
     """
 
     def __init__(self, env: Any, cfg: dict[str, Any]) -> None:
         self.env = env
-        terms = parse_terms("event", cfg, "events", {"mode": None, "interval_s": None}, env, skip=("env", "env_mask"))
+        terms = parse_terms(
+            "event",
+            cfg,
+            "events",
+            {"mode": None, "interval_s": None, "training_only": False},
+            env,
+            skip=("env", "env_mask"),
+        )
         self.by_mode: dict[str, list[Term]] = {m: [] for m in MODES}
         for t in terms:
             mode = t.settings["mode"]
@@ -34,6 +43,7 @@ class EventManager:
                     raise ConfigError(f"events.{t.name}: interval events need interval_s: [lo, hi] with 0 < lo <= hi")
             self.by_mode[mode].append(t)
         self.disabled: set[str] = set()  # modes switched off (evaluation: no pushes)
+        self.skipped: set[str] = set()  # terms switched off (evaluation: no training-only starts)
         n, dev = env.num_envs, env.device
         self._timers = {t.name: torch.zeros(n, device=dev) for t in self.by_mode["interval"]}
         for t in self.by_mode["interval"]:
@@ -50,6 +60,13 @@ class EventManager:
             raise KeyError(f"unknown event mode '{mode}'; valid: {', '.join(MODES)}")
         if mode not in self.disabled:
             self.disabled.add(mode)
+            self.env.invalidate_step_graph()
+
+    def disable_training_only(self) -> None:
+        """Stop applying the terms marked ``training_only``; a captured step is captured again."""
+        names = {t.name for terms in self.by_mode.values() for t in terms if t.settings["training_only"]}
+        if names - self.skipped:
+            self.skipped |= names
             self.env.invalidate_step_graph()
 
     def term(self, name: str) -> Term:
@@ -74,7 +91,8 @@ class EventManager:
                 self._draw(t, due)
             return
         for t in self.by_mode[mode]:
-            t(self.env, env_mask)
+            if t.name not in self.skipped:
+                t(self.env, env_mask)
 
     def reset(self, env_mask: torch.Tensor) -> dict[str, torch.Tensor]:
         return {}

@@ -106,8 +106,9 @@ def _forces(env: Any) -> tuple[torch.Tensor, torch.Tensor]:
 
 def head_projected_gravity(env: Any) -> torch.Tensor:
     """Gravity direction in the head frame ``(N, 3)`` (z is -1 with the head level and upright)."""
-    head = cached_tensor(env, ("body", "head"), lambda: env.robot.body_index("head"))
-    quat = env.robot.body_quat[:, head]
+    # a Python int: indexing with a 0-dim CUDA tensor reads it back to the host (.item()), which a CUDA-graph
+    # capture forbids (the kip tasks' env step fell back to eager stepping on the GPU until 2026-12-25)
+    quat = env.robot.body_quat[:, env.robot.body_index("head")]
     return quat_rotate_inverse(quat, env.robot.gravity_w)
 
 
