@@ -6,6 +6,7 @@
 # 8-9 of their 24 minutes: start-up ate the rest.
 #
 #   calls 1..n-1 (carry [".dsK"]): mkdir -p /tmp/dw && cp .dsK/* /tmp/dw/   (scripts/stage_device_site.sh made them)
+#   before the lease, here:          bash scripts/gpu_lease.sh check   (each run's configuration loads)
 #   call n (carry the last .dsN):    bash scripts/gpu_lease.sh start <train seconds> <wait seconds>
 #   later calls (carry nothing):     bash scripts/gpu_lease.sh collect <wait seconds>
 # With B the budget_left_s after call n-1: start $((B - 200)) 540, collect 560, then collect until the runs end
@@ -18,7 +19,7 @@
 # Import each one here: scripts/import_gpu_run.sh <files_at>/<name>.tgz logs/gpu<N>/<name>; rest.tgz: unpack it
 # (tar xzf rest.tgz -C <dir>) and import each <dir>/<name>.
 set -uo pipefail
-phase=${1:?usage: gpu_lease.sh start <train s> <wait s> | collect <wait s>}
+phase=${1:?usage: gpu_lease.sh check | start <train s> <wait s> | collect <wait s>}
 export PYTHONPATH=/tmp/site:$PWD PYTHONUNBUFFERED=1 GIT_PYTHON_REFRESH=quiet
 LOGS=/tmp/lease            # per run: <name>/chunk.log; out/<name>/train.log (gpu_train_chunk.sh's log)
 C=${CHUNK_SCRIPT:-scripts/gpu_train_chunk.sh}  # CHUNK_SCRIPT: a stand-in, to try the lease logic off the device
@@ -27,22 +28,36 @@ seed() { [ -d "/tmp/runs/$2/g0" ] || { mkdir -p "/tmp/runs/$2" && cp -r "checkpo
 
 launch() {  # <name> <train s> <task> <resume: a dir, "last" or "-"> [overrides...]: one detached run
   local name=$1 secs=$2; shift 2
+  if [ -n "${CHECK_ONLY:-}" ]; then check_run "$name" "$secs" "$@"; return; fi
   mkdir -p "$LOGS/$name"
   # OMP_NUM_THREADS: eight processes share 16 cores; torch's default of one thread per core each oversubscribes them
   OMP_NUM_THREADS=2 WARP_CACHE_PATH="/tmp/wc_$name" CHUNK_NAME="$name" OUT="$LOGS/out" CHUNK_BUNDLE=0 \
     setsid nohup bash $C "$secs" "$@" > "$LOGS/$name/chunk.log" 2>&1 < /dev/null &
 }
 
+check_run() {  # <name> <train s> <task> <resume> [overrides...]: the arguments gpu_train_chunk.sh would give train
+  local name=$1 secs=$2 task=$3 resume=$4; shift 4
+  [ "$resume" = last ] && resume=$(ls -td "/tmp/runs/$name/$task"/*/ 2>/dev/null | head -1)
+  local args=("task=$task" "sim.device=cuda")
+  [ -n "$resume" ] && [ "$resume" != "-" ] && args=("resume=$resume")
+  python3 -c "import sys; from umv_lab.config.loader import load_run_config; load_run_config(sys.argv[1:])" \
+    "${args[@]}" "$@" "run.stop_after_s=$((secs - 15))" && echo "[$name] ok: ${args[*]} $*" || echo "[$name] FAILS"
+}
+
 start() {
   local secs=$1
-  if [ ! -d /tmp/site/warp ]; then
+  if [ -z "${CHECK_ONLY:-}" ] && [ ! -d /tmp/site/warp ]; then
     local last; last=$(ls -d .ds[0-9] | sort -V | tail -1)
     bash "$last/device-install.sh" > /tmp/install.log 2>&1 || { tail -5 /tmp/install.log; exit 2; }
   fi
-  tail -1 /tmp/install.log
-  [ -d "$LOGS" ] && { echo "runs already started on this machine: $(ls "$LOGS")"; return; }
+  [ -n "${CHECK_ONLY:-}" ] || tail -1 /tmp/install.log
+  [ -z "${CHECK_ONLY:-}" ] && [ -d "$LOGS" ] && { echo "runs already started on this machine: $(ls "$LOGS")"; return; }
   seed jump_s1_gpu jump_s1/jump
   seed jump_gpu jump_ent0/jump
+  seed kip_up_rsi_gpu kip_up_rsi/kip_up
+  seed kip_down_gpu kip_down/kip_down
+  seed autonomous_wheelie_gpu autonomous_wheelie/autonomous_wheelie
+  seed lateral_jump0_gpu lateral_jump0/lateral_jump0
   seed steerable_wheelie_gpu steerable_wheelie/steerable_wheelie
   seed flip_from_drive_cpu flip_from_drive/flip
   seed flip_gpu flip_table/flip
@@ -50,22 +65,23 @@ start() {
   # guided_tasks.md). The jump without the entropy bonus: its action std grew to 2.2-4.2 (steering 2.2 rad of noise)
   launch jump_ent0 "$secs" jump last agent.algorithm.entropy_coef=0.0
   launch jump_s1 "$secs" jump last "+env.actions.joints.params.scales={q_h: 1.0, q_n: 1.0}"  # docs/jump_tasks.md
-  # the kip up from scratch, half its episodes started along the open-loop kip (docs/kip_tasks.md, Started mid-kip)
-  launch kip_up_rsi "$secs" kip_up - "+env.events.kip_rsi={func: recorded_state_init, mode: reset, \
-training_only: true, params: {path: assets/references/kip_up_open_loop_states.npz, fraction: 0.5}}"
+  # the kip up started along the open-loop kip (its config holds the event), now only inside the push
+  # (until_s 0.9: the settle's states, half the recording, it already stands from): docs/kip_tasks.md, What it does
+  launch kip_up_rsi "$secs" kip_up last "+env.events.kip_rsi.params.until_s=0.9"
   launch steerable_wheelie "$secs" steerable_wheelie last
-  launch autonomous_wheelie "$secs" autonomous_wheelie -  # pi_aw (issue 22)
+  launch autonomous_wheelie "$secs" autonomous_wheelie last  # pi_aw (issue 22)
   # the flip from the drive policy's riding pose (neck ~1.77 rad) as well as from Table S8(C)'s crouch (its config
   # carries the widened start), on the reference whose head unfolds after the landing (the drive fails from the
   # folded head at -2.8 rad): Table 1 row 17, docs/imitation_tasks.md
   launch flip_from_drive "$secs" flip last sim.device=cuda env.num_envs=4096 \
     env.commands.phase.params.reference=assets/references/flip_open_loop_settled.npz
-  launch lateral_jump0 "$secs" lateral_jump0 -      # pi_lj0: the lateral jump's pre-training (issue 21)
+  launch lateral_jump0 "$secs" lateral_jump0 last   # pi_lj0: the lateral jump's pre-training (issue 21)
   # flip_table from the flat flip: its reference raised onto the 40 cm table (tasks/flip_table.yaml, docs/imitation_tasks.md)
   launch flip_table "$secs" flip last sim.num_obstacles=1 \
     env.commands.phase.params.reference=assets/references/flip_open_loop_table40.npz \
     "+env.events.table={func: reference_table, mode: reset, params: {box: 0}}" agent.experiment_name=flip_table
-  launch kip_down "$secs" kip_down -
+  launch kip_down "$secs" kip_down last
+  [ -n "${CHECK_ONLY:-}" ] && return
   echo "started $(ls "$LOGS" | grep -vc out) runs for ${secs} s each"
 }
 
@@ -97,7 +113,9 @@ $(basename "${last:-none}"); $(grep -E 'success|terrain_levels/mean' "$log" | ta
 }
 
 case $phase in
+  # check, here before a lease: every run's configuration loads (seeds /tmp/runs from checkpoints/ as start does)
+  check) export CHECK_ONLY=1 PYTHONPATH=$PWD; start 560 ;;
   start) start "${2:?train seconds}"; collect "${3:?wait seconds}" ;;
   collect) collect "${2:?wait seconds}" ;;
-  *) echo "unknown phase '$phase': start or collect"; exit 2 ;;
+  *) echo "unknown phase '$phase': check, start or collect"; exit 2 ;;
 esac
