@@ -1,13 +1,13 @@
 #!/usr/bin/env bash
 # Repack the staged wheels (.dw*/part.*, from ../shared/device/stage-wheels.sh) as one unpacked site tree,
 # xz-compressed (warp's examples and tests left out), split into folders .ds0, .ds1, ... that each fit one
-# device call beside the working tree (5 calls at 30 MB), and no pip run on the device.
-# Usage: scripts/stage_device_site.sh [chunk MB, default 30: the working tree (~31 MB with checkpoints on 2026-12-25)
-# rides along with each chunk, and a call carries 64 MiB in all]
+# device call beside the working tree (6 calls at 24 MB), and no pip run on the device.
+# Usage: scripts/stage_device_site.sh [chunk MB, default 24: the working tree (~41 MB with checkpoints, late on
+# 2026-12-25) rides along with each chunk, and a call carries 64 MiB in all]
 # Device calls: .ds0 .. .ds(n-2): carry [".dsK"], `mkdir -p /tmp/dw && cp .dsK/* /tmp/dw/`;
 # the last: carry [".dsN"], `bash .dsN/device-install.sh && export PYTHONPATH=/tmp/site:$PWD && ...`.
 set -euo pipefail
-chunk_mb=${1:-30}
+chunk_mb=${1:-24}
 work=$(mktemp -d); trap 'rm -rf "$work"' EXIT
 cat .dw*/part.* | tar x -C "$work"
 mkdir "$work/site"
