@@ -28,20 +28,11 @@ seed() { [ -d "/tmp/runs/$2/g0" ] || { mkdir -p "/tmp/runs/$2" && cp -r "checkpo
 
 launch() {  # <name> <train s> <task> <resume: a dir, "last" or "-"> [overrides...]: one detached run
   local name=$1 secs=$2; shift 2
-  if [ -n "${CHECK_ONLY:-}" ]; then check_run "$name" "$secs" "$@"; return; fi
+  if [ -n "${CHECK_ONLY:-}" ]; then CHUNK_CHECK=1 CHUNK_NAME="$name" bash $C "$secs" "$@"; return; fi
   mkdir -p "$LOGS/$name"
   # OMP_NUM_THREADS: eight processes share 16 cores; torch's default of one thread per core each oversubscribes them
   OMP_NUM_THREADS=2 WARP_CACHE_PATH="/tmp/wc_$name" CHUNK_NAME="$name" OUT="$LOGS/out" CHUNK_BUNDLE=0 \
     setsid nohup bash $C "$secs" "$@" > "$LOGS/$name/chunk.log" 2>&1 < /dev/null &
-}
-
-check_run() {  # <name> <train s> <task> <resume> [overrides...]: the arguments gpu_train_chunk.sh would give train
-  local name=$1 secs=$2 task=$3 resume=$4; shift 4
-  [ "$resume" = last ] && resume=$(ls -td "/tmp/runs/$name/$task"/*/ 2>/dev/null | head -1)
-  local args=("task=$task" "sim.device=cuda")
-  [ -n "$resume" ] && [ "$resume" != "-" ] && args=("resume=$resume")
-  python3 -c "import sys; from umv_lab.config.loader import load_run_config; load_run_config(sys.argv[1:])" \
-    "${args[@]}" "$@" "run.stop_after_s=$((secs - 15))" && echo "[$name] ok: ${args[*]} $*" || echo "[$name] FAILS"
 }
 
 start() {

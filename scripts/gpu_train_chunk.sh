@@ -6,6 +6,7 @@
 # The run lives in /tmp/runs/<task>/<time>; its config, latest checkpoint, events and log go to $OUT/<task>/.
 # Two chunks can run side by side on one GPU (each is bound by kernel launches); two of the same task need
 # CHUNK_NAME=<name> each: runs under /tmp/runs/<name>/<task>/<time>, results in $OUT/<name>/.
+# CHUNK_CHECK=1 only loads the configuration the run would train with (nothing runs, nothing is written).
 # CHUNK_BUNDLE=1 packs $OUT/<name>/ into one file $OUT/<name>.tgz (a call brings back at most 8 files: 4 chunks).
 set -uo pipefail
 export PYTHONPATH=/tmp/site:$PWD PYTHONUNBUFFERED=1 GIT_PYTHON_REFRESH=quiet
@@ -17,6 +18,11 @@ if [ -n "$resume" ] && [ "$resume" != "-" ]; then
   args=("resume=$resume" "$@")
 else
   args=("task=$task" "sim.device=cuda" "run.logdir=$root" "$@")
+fi
+if [ -n "${CHUNK_CHECK:-}" ]; then  # only check that this chunk's configuration loads (gpu_lease.sh check)
+  python3 -c "import sys; from umv_lab.config.loader import load_run_config; load_run_config(sys.argv[1:])" \
+    "${args[@]}" "run.stop_after_s=$((secs - 15))" && echo "[$name] ok: ${args[*]}" || echo "[$name] FAILS"
+  exit 0
 fi
 # the run stops itself (run.stop_after_s: a checkpoint at the first iteration end past it); the signal is a backstop
 # (on 2026-12-25, 9 of 24 chunks stopped by `timeout -s INT` alone exited without their interrupt checkpoint)

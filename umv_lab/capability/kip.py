@@ -120,12 +120,7 @@ def rollout(env: Any, params: torch.Tensor, trace: list | None = None) -> tuple[
     env.reset()
     robot, act = env.robot, env.sim.actuator
     cols = {j: act.joint_names.index(j) for j in ("q_s", "q_w", "q_h", "q_n")}
-    knots = params.view(n, KNOTS, 3)
-    setpoints = torch.zeros(n, KNOTS, 4)
-    setpoints[..., cols["q_n"]] = knots[..., 0] * FULL_EFFORT
-    setpoints[..., cols["q_h"]] = knots[..., 1] * FULL_EFFORT
-    setpoints[..., cols["q_w"]] = knots[..., 2] * WHEEL_SPEED
-    actions = setpoints / _scales(env)  # raw actions giving these setpoints
+    actions = profile_actions(env, params)
     hold, seg, tail = (round(s / env.step_dt) for s in (HOLD_S, SEGMENT_S, SETTLE_S))
     start_z = robot.root_pos[:, 2].clone()
     peak_z = start_z.clone()
@@ -170,6 +165,17 @@ def rollout(env: Any, params: torch.Tensor, trace: list | None = None) -> tuple[
         "final": s,
         **rec,
     }
+
+
+def profile_actions(env: Any, params: torch.Tensor) -> torch.Tensor:
+    """The raw actions ``(N, KNOTS, A)`` whose setpoints are the profiles ``params (N, 3 * KNOTS)`` in [-1, 1]: per
+    knot a neck and a head setpoint up to ``FULL_EFFORT`` rad and a rear-wheel speed up to ``WHEEL_SPEED``."""
+    names = env.sim.actuator.joint_names
+    knots = params.view(-1, KNOTS, 3)
+    setpoints = torch.zeros(knots.shape[0], KNOTS, len(names))
+    for c, (joint, full) in enumerate((("q_n", FULL_EFFORT), ("q_h", FULL_EFFORT), ("q_w", WHEEL_SPEED))):
+        setpoints[..., names.index(joint)] = knots[..., c] * full
+    return setpoints / _scales(env)
 
 
 def _save_trace(trace: list[StartStates], step_dt: float, path: str) -> None:
@@ -255,12 +261,7 @@ def reward_audit(env: Any, profile: torch.Tensor, seconds: float = 5.0) -> dict[
     env.command_manager.term("stunt").set_trigger_range((HOLD_S, HOLD_S))
     for name in env.termination_manager.names:
         env.termination_manager.set_enabled(name, False)
-    knots = profile.view(KNOTS, 3)
-    cols = {j: env.sim.actuator.joint_names.index(j) for j in ("q_w", "q_h", "q_n")}
-    setpoints = torch.zeros(KNOTS, len(env.sim.actuator.joint_names))
-    for c, (joint, full) in enumerate((("q_n", FULL_EFFORT), ("q_h", FULL_EFFORT), ("q_w", WHEEL_SPEED))):
-        setpoints[:, cols[joint]] = knots[:, c] * full
-    actions = setpoints / _scales(env)
+    actions = profile_actions(env, profile)[0]
     hold, seg = round(HOLD_S / env.step_dt), round(SEGMENT_S / env.step_dt)
     zero = torch.zeros(n, actions.shape[1])
 

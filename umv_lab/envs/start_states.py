@@ -64,6 +64,15 @@ class StartStates:
         )
         return states, extra
 
+    @classmethod
+    def load_along_stunt(cls, path: str) -> tuple[StartStates, torch.Tensor]:
+        """The states of a file recorded along a stunt (``python -m umv_lab.capability.kip record=``) and each one's
+        ``time_since_trigger (M,)`` [s]; ``ValueError`` for a file without those times."""
+        states, extra = cls.load(path)
+        if "time_since_trigger" not in extra:
+            raise ValueError(f"recorded start states '{path}': no 'time_since_trigger' array (not written by record=)")
+        return states, torch.as_tensor(extra["time_since_trigger"], dtype=torch.float32)
+
     def check_robot(self, env: Any) -> None:
         """Raise ``ValueError`` unless these states cover ``env``'s robot (same joints, same coordinates)."""
         robot = env.robot

@@ -218,14 +218,13 @@ def _run_kip(opts: dict[str, Any], overrides: list[str]) -> int:
     episodes = opts["repeats"] or 500
     cfg, env, actor = load_trained(opts["checkpoint"], [f"env.num_envs={episodes}", *overrides])
     if suite == "kip_reach":
-        import torch
-
         from umv_lab.envs.start_states import StartStates
 
-        states, extra = StartStates.load(opts["start_from"])
-        if "time_since_trigger" not in extra:
-            raise ConfigError(f"eval: {opts['start_from']} has no time_since_trigger (not written by kip record=)")
-        reach = kip.evaluate_kip_reach(env, actor, states, torch.as_tensor(extra["time_since_trigger"]))
+        try:
+            states, since = StartStates.load_along_stunt(opts["start_from"])
+        except ValueError as e:
+            raise ConfigError(f"eval: start_from: {e}") from None
+        reach = kip.evaluate_kip_reach(env, actor, states, since)
         print(f"kip reach of {opts['checkpoint']} ({cfg['task']}) from {opts['start_from']}, {episodes} worlds a bin:")
         report(reach, opts["checkpoint"], "kip_reach", opts["out"])
         return 0

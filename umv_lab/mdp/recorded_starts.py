@@ -23,12 +23,9 @@ def _recorded(env: Any, path: str, until_s: float | None) -> tuple[torch.Tensor,
     states recorded later than ``until_s`` after the trigger left out."""
     key = ("recorded_states", path, until_s)
     if key not in env.tensor_cache:
-        states, extra = StartStates.load(path)
+        states, since = StartStates.load_along_stunt(path)
         states.check_robot(env)
-        if "time_since_trigger" not in extra:
-            raise ValueError(f"recorded start states '{path}': no 'time_since_trigger' array")
         dev = env.robot.joint_q.device
-        since = torch.as_tensor(extra["time_since_trigger"], dtype=torch.float32)
         keep = since <= until_s if until_s is not None else torch.ones_like(since, dtype=torch.bool)
         if not keep.any():
             raise ValueError(f"recorded start states '{path}': none recorded within {until_s} s of the trigger")
