@@ -4,7 +4,7 @@ description: Imitate a front-flip reference (phase clock, RSI), then stand still
   both wheels.
 curriculum: imitation
 sim:
-  device: cpu
+  device: cuda
   physics_dt: 0.005
   decimation: 4
   robot_version: locked
@@ -22,7 +22,7 @@ sim:
   tyre_sections: 0
   tyre_profile_points: 0
 env:
-  num_envs: 512
+  num_envs: 4096
   episode_length_s: 4.0
   compile: auto
   actions:
@@ -41,7 +41,7 @@ env:
     phase:
       func: reference_phase
       params:
-        reference: assets/references/flip_open_loop.npz
+        reference: assets/references/flip_open_loop_settled.npz
         generator: null
   observations:
     actor:
