@@ -585,7 +585,7 @@ agent:
     value_loss_coef: 1.0
     use_clipped_value_loss: true
     clip_param: 0.2
-    entropy_coef: 0.006
+    entropy_coef: 0.0
     num_learning_epochs: 5
     num_mini_batches: 4
     learning_rate: 0.001

@@ -401,6 +401,7 @@ env:
       params:
         path: assets/references/kip_up_open_loop_states.npz
         fraction: 0.5
+        until_s: 0.9
   curriculum:
     steer_pos_limit:
       func: termination_after
