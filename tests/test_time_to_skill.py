@@ -52,6 +52,14 @@ def test_the_watch_reports_the_first_iteration_at_which_every_target_holds():
     assert later is reached  # the first time counts
 
 
+def test_the_wall_clock_rate_counts_the_seconds_where_a_run_logged_it():
+    """rsl-rl's host-timed seconds miss asynchronous GPU work; a logged ``Perf/wall_fps`` says how long the
+    iteration's env-steps really took."""
+    watch = TargetWatch(parse_targets("success>=0.9"))
+    watch.update(0, _iteration(1000, 2.0, **{"Metrics/goal/success": 0.5, "Perf/wall_fps": 250.0}))
+    assert watch.env_steps == 2000 and watch.train_seconds == pytest.approx(8.0)
+
+
 def test_a_finished_runs_events_are_read_the_same_way(tmp_path):
     from torch.utils.tensorboard import SummaryWriter
 
@@ -76,6 +84,14 @@ def test_a_training_run_stops_at_its_target_with_a_checkpoint(tmp_path):
     assert watch.reached is not None and watch.reached.iteration == 0
     assert watch.reached.env_steps == 16 * 8
     assert [p.name for p in checkpoints(run_dir)] == ["model_0.pt"]
+    # the wall clock covers at least the collection and the update that rsl-rl times
+    from umv_lab.eval.training_curve import read_scalars
+
+    scalars = read_scalars(run_dir)
+    host_seconds = scalars["Perf/collection_time"][0][1] + scalars["Perf/learning_time"][0][1]
+    ((_, wall_fps),) = scalars["Perf/wall_fps"]
+    assert watch.reached.train_seconds == pytest.approx(16 * 8 / wall_fps, rel=1e-3)
+    assert watch.reached.train_seconds >= 0.99 * host_seconds
 
 
 def test_an_unknown_metric_is_named_after_the_first_iteration(tmp_path):

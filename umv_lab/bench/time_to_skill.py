@@ -96,15 +96,18 @@ class TargetWatch:
     ) -> Reached | None:
         """Account for one iteration's scalars; the :class:`Reached` record once every target holds.
 
-        ``totals``: (env-steps, training seconds) so far, where the trainer knows them exactly; otherwise they
-        are summed from the iteration's times and rate (``Perf/total_fps``, an integer: within one env-step
-        per second of iteration)."""
+        ``totals``: (env-steps, wall-clock seconds of learning) so far, where the trainer knows them exactly;
+        otherwise they are summed from the iteration's times and rate (``Perf/total_fps``, an integer: within one
+        env-step per second of iteration), its seconds taken from ``Perf/wall_fps`` where the run logged it (the
+        host-timed rsl-rl figures miss asynchronous GPU work: ``umv_lab/rl/logger.py``)."""
         if totals is not None:
             self.env_steps, self.train_seconds = int(totals[0]), float(totals[1])
         else:
             seconds = scalars.get("Perf/collection_time", 0.0) + scalars.get("Perf/learning_time", 0.0)
-            self.train_seconds += seconds
-            self.env_steps += round(scalars.get("Perf/total_fps", 0.0) * seconds)
+            steps = round(scalars.get("Perf/total_fps", 0.0) * seconds)
+            wall_fps = scalars.get("Perf/wall_fps", 0.0)
+            self.train_seconds += steps / wall_fps if wall_fps > 0 else seconds
+            self.env_steps += steps
         self.tags = sorted(set(self.tags) | set(scalars))
         if self.reached is None:
             values = {}
@@ -150,7 +153,7 @@ def train_until(cfg: dict[str, Any], targets: list[Target], minutes: float) -> t
 
     def on_iteration(it: int, scalars: dict[str, float], logger: Any) -> None:
         first[:] = first or [it]
-        if watch.update(it, scalars, (logger.tot_timesteps, logger.tot_time)) is not None:
+        if watch.update(it, scalars, (logger.tot_timesteps, logger.wall_time)) is not None:
             raise StopTraining("targets reached")
         unknown = watch.unknown_metrics() if it - first[0] >= UNKNOWN_AFTER else []  # some appear late
         if unknown:
