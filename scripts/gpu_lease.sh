@@ -18,6 +18,10 @@
 # newest checkpoint, events and log into $OUT/<name>.tgz, the eighth run on in $OUT/rest.tgz (8 files come back).
 # Import each one here: scripts/import_gpu_run.sh <files_at>/<name>.tgz logs/gpu<N>/<name>; rest.tgz: unpack it
 # (tar xzf rest.tgz -C <dir>) and import each <dir>/<name>.
+# Kernel cache: `collect` also brings back warp_cache.tgz, the kernels every run compiled (all runs' WARP_CACHE_PATHs
+# merged; under 15 MB). Keep the latest here as .wcache/warp_cache.tgz (git-ignored) and carry [".dsN", ".wcache"]
+# in the `start` call: each run then starts from those kernels instead of compiling its own (the third lease of
+# 2026-12-25: 162-268 s from launch to "simulation ready", nine runs compiling side by side).
 set -uo pipefail
 phase=${1:?usage: gpu_lease.sh check | start <train s> <wait s> | collect <wait s>}
 export PYTHONPATH=/tmp/site:$PWD PYTHONUNBUFFERED=1 GIT_PYTHON_REFRESH=quiet
@@ -30,6 +34,7 @@ launch() {  # <name> <train s> <task> <resume: a dir, "last" or "-"> [overrides.
   local name=$1 secs=$2; shift 2
   if [ -n "${CHECK_ONLY:-}" ]; then CHUNK_CHECK=1 CHUNK_NAME="$name" bash $C "$secs" "$@"; return; fi
   mkdir -p "$LOGS/$name"
+  [ -d /tmp/wc_seed ] && [ ! -d "/tmp/wc_$name" ] && cp -r /tmp/wc_seed "/tmp/wc_$name"  # the carried kernels
   # OMP_NUM_THREADS: eight processes share 16 cores; torch's default of one thread per core each oversubscribes them
   OMP_NUM_THREADS=2 WARP_CACHE_PATH="/tmp/wc_$name" CHUNK_NAME="$name" OUT="$LOGS/out" CHUNK_BUNDLE=0 \
     setsid nohup bash $C "$secs" "$@" > "$LOGS/$name/chunk.log" 2>&1 < /dev/null &
@@ -42,36 +47,38 @@ start() {
     bash "$last/device-install.sh" > /tmp/install.log 2>&1 || { tail -5 /tmp/install.log; exit 2; }
   fi
   [ -n "${CHECK_ONLY:-}" ] || tail -1 /tmp/install.log
+  if [ -z "${CHECK_ONLY:-}" ] && [ -f .wcache/warp_cache.tgz ] && [ ! -d /tmp/wc_seed ]; then
+    mkdir -p /tmp/wc_seed && tar xzf .wcache/warp_cache.tgz -C /tmp/wc_seed
+    echo "warp kernel cache carried: $(find /tmp/wc_seed -mindepth 2 -maxdepth 2 -type d | wc -l) kernel modules"
+  fi
   [ -z "${CHECK_ONLY:-}" ] && [ -d "$LOGS" ] && { echo "runs already started on this machine: $(ls "$LOGS")"; return; }
   seed jump_s1_gpu jump_s1/jump
-  seed jump_gpu jump_ent0/jump
+  seed jump_gpu jump/jump
   seed kip_up_rsi_gpu kip_up_rsi/kip_up
   seed kip_down_gpu kip_down/kip_down
   seed autonomous_wheelie_gpu autonomous_wheelie/autonomous_wheelie
   seed lateral_jump0_gpu lateral_jump0/lateral_jump0
   seed steerable_wheelie_gpu steerable_wheelie/steerable_wheelie
-  seed flip_from_drive_cpu flip_from_drive/flip
-  seed flip_gpu flip_table/flip
-  # not resumed as they were: jump (scale 0.1), kip_up and turn_b, stalled (docs/jump_tasks.md, kip_tasks.md,
-  # guided_tasks.md). The jump without the entropy bonus: its action std grew to 2.2-4.2 (steering 2.2 rad of noise)
-  launch jump_ent0 "$secs" jump last agent.algorithm.entropy_coef=0.0
+  seed flip_table_gpu flip_table/flip
+  # not resumed: kip_up (the from-rest run) and turn_b, stalled (docs/kip_tasks.md, guided_tasks.md); flip_from_drive,
+  # shipped (export/flip_from_drive.onnx, row 17 100/100). jump_gpu carries entropy_coef 0 since 1341 (its std had
+  # grown to 2.2-4.2; 20 cm JumpUp 5/8 at 1616 against 3/8 at 1340: docs/jump_tasks.md)
+  launch jump "$secs" jump last
   launch jump_s1 "$secs" jump last "+env.actions.joints.params.scales={q_h: 1.0, q_n: 1.0}"  # docs/jump_tasks.md
-  # the kip up started along the open-loop kip (its config holds the event), now only inside the push
-  # (until_s 0.9: the settle's states, half the recording, it already stands from): docs/kip_tasks.md, What it does
-  launch kip_up_rsi "$secs" kip_up last "+env.events.kip_rsi.params.until_s=0.9"
+  # the kip up started along the open-loop kip inside its push (the config holds the event, until_s 0.9), its action
+  # std held at 0.25 or more: at 558 it had collapsed to 0.04 on the head and neck again (docs/kip_tasks.md)
+  launch kip_up_rsi "$secs" kip_up last "+agent.actor.distribution_cfg.std_range=[0.25,1000000.0]"
   launch steerable_wheelie "$secs" steerable_wheelie last
-  launch autonomous_wheelie "$secs" autonomous_wheelie last  # pi_aw (issue 22)
-  # the flip from the drive policy's riding pose (neck ~1.77 rad) as well as from Table S8(C)'s crouch (its config
-  # carries the widened start), on the reference whose head unfolds after the landing (the drive fails from the
-  # folded head at -2.8 rad): Table 1 row 17, docs/imitation_tasks.md
-  launch flip_from_drive "$secs" flip last sim.device=cuda env.num_envs=4096 \
-    env.commands.phase.params.reference=assets/references/flip_open_loop_settled.npz
-  launch lateral_jump0 "$secs" lateral_jump0 last   # pi_lj0: the lateral jump's pre-training (issue 21)
-  # flip_table from the flat flip: its reference raised onto the 40 cm table (tasks/flip_table.yaml, docs/imitation_tasks.md)
-  launch flip_table "$secs" flip last sim.num_obstacles=1 \
-    env.commands.phase.params.reference=assets/references/flip_open_loop_table40.npz \
-    "+env.events.table={func: reference_table, mode: reset, params: {box: 0}}" agent.experiment_name=flip_table
-  launch kip_down "$secs" kip_down last
+  # pi_aw (issue 22) and pi_lj0 (issue 21) without the entropy bonus, as the jump: their std grew to 5.4 / 3.4
+  launch autonomous_wheelie "$secs" autonomous_wheelie last agent.algorithm.entropy_coef=0.0
+  launch lateral_jump0 "$secs" lateral_jump0 last agent.algorithm.entropy_coef=0.0
+  # flip_table (its config carries the raised reference and the table event): 0.94 at 5544 (docs/imitation_tasks.md)
+  launch flip_table "$secs" flip last
+  # the kip down with its goal set weighted as the kip up's and half its episodes along the open-loop kip down
+  # (docs/kip_tasks.md, The kip down's reward)
+  launch kip_down "$secs" kip_down last env.rewards.upside_down_contacts.weight=5.0 \
+    env.rewards.upside_down_orientation.weight=1.0 "+env.events.kip_rsi={func: recorded_state_init, mode: reset, \
+training_only: true, params: {path: assets/references/kip_down_open_loop_states.npz, fraction: 0.5}}"
   [ -n "${CHECK_ONLY:-}" ] && return
   echo "started $(ls "$LOGS" | grep -vc out) runs for ${secs} s each"
 }
@@ -93,14 +100,26 @@ collect() {
     cp "$run/config.yaml" "$log" "$pack/"
     last=$(ls "$run"/model_*.pt 2>/dev/null | sort -V | tail -1); [ -n "$last" ] && cp "$last" "$pack/"
     tar czf "$pack/events.tgz" -C "$run" $(cd "$run" && ls events.out.tfevents.*)
-    packed=$(ls "$OUT" | wc -l)  # a call brings back 8 files: the eighth and later runs share rest.tgz
-    if [ "$packed" -lt 7 ]; then tar czf "$OUT/$name.tgz" -C /tmp/pack "$name"; else rest+=("$name"); fi
+    packed=$(ls "$OUT" | wc -l)  # a call brings back 8 files: the 7th and later runs share rest.tgz, the 8th the cache
+    if [ "$packed" -lt 6 ]; then tar czf "$OUT/$name.tgz" -C /tmp/pack "$name"; else rest+=("$name"); fi
     state=running; grep -q "^train exit code" "$log" && state=$(grep "^train exit code" "$log")
     echo "[$name] $(grep 'Learning iteration' "$log" | tail -1 | tr -s ' ' | sed 's/\x1b\[[0-9;]*m//g'); \
 $(basename "${last:-none}"); $(grep -E 'success|terrain_levels/mean' "$log" | tail -1 | tr -s ' '); $state"
   done
   [ ${#rest[@]} -gt 0 ] && tar czf "$OUT/rest.tgz" -C /tmp/pack "${rest[@]}"
+  pack_kernel_cache
   ls -la "$OUT"
+}
+
+pack_kernel_cache() {  # every run's compiled kernels merged into $OUT/warp_cache.tgz, if it is under 15 MB
+  local merged=/tmp/wc_merged d
+  rm -rf "$merged"; mkdir -p "$merged"
+  for d in /tmp/wc_*/; do
+    case $d in /tmp/wc_merged/ | /tmp/wc_seed/) ;; *) cp -rn "$d". "$merged"/ ;; esac
+  done
+  tar czf /tmp/warp_cache.tgz -C "$merged" .
+  if [ "$(stat -c %s /tmp/warp_cache.tgz)" -lt 15000000 ]; then cp /tmp/warp_cache.tgz "$OUT/"
+  else echo "warp kernel cache: $(du -sh "$merged" | cut -f1), too large to bring back"; fi
 }
 
 case $phase in
