@@ -52,19 +52,19 @@ start() {
     echo "warp kernel cache carried: $(find /tmp/wc_seed -mindepth 2 -maxdepth 2 -type d | wc -l) kernel modules"
   fi
   [ -z "${CHECK_ONLY:-}" ] && [ -d "$LOGS" ] && { echo "runs already started on this machine: $(ls "$LOGS")"; return; }
-  seed jump_s1_gpu jump_s1/jump
   seed jump_gpu jump/jump
   seed kip_up_rsi_gpu kip_up_rsi/kip_up
-  seed kip_down_gpu kip_down/kip_down
+  seed kip_down_rsi_cpu kip_down/kip_down
   seed autonomous_wheelie_gpu autonomous_wheelie/autonomous_wheelie
   seed lateral_jump0_gpu lateral_jump0/lateral_jump0
   seed steerable_wheelie_gpu steerable_wheelie/steerable_wheelie
   seed flip_table_gpu flip_table/flip
   # not resumed: kip_up (the from-rest run) and turn_b, stalled (docs/kip_tasks.md, guided_tasks.md); flip_from_drive,
   # shipped (export/flip_from_drive.onnx, row 17 100/100). jump_gpu carries entropy_coef 0 since 1341 (its std had
-  # grown to 2.2-4.2; 20 cm JumpUp 5/8 at 1616 against 3/8 at 1340: docs/jump_tasks.md)
+  # grown to 2.2-4.2; 20 cm JumpUp 5/8 at 1616 against 3/8 at 1340: docs/jump_tasks.md). jump_s1 (scale 1.0) rests at
+  # 450: no better than the 0.1 run. One H200 makes ~0.4 M env-steps/s of these tasks however many runs share it
+  # (docs/benchmarks.md, Nine runs on one H200): fewer runs, more steps each.
   launch jump "$secs" jump last
-  launch jump_s1 "$secs" jump last "+env.actions.joints.params.scales={q_h: 1.0, q_n: 1.0}"  # docs/jump_tasks.md
   # the kip up started along the open-loop kip inside its push (the config holds the event, until_s 0.9), its action
   # std held at 0.25 or more: at 558 it had collapsed to 0.04 on the head and neck again (docs/kip_tasks.md)
   launch kip_up_rsi "$secs" kip_up last "+agent.actor.distribution_cfg.std_range=[0.25,1000000.0]"
@@ -74,11 +74,9 @@ start() {
   launch lateral_jump0 "$secs" lateral_jump0 last agent.algorithm.entropy_coef=0.0
   # flip_table (its config carries the raised reference and the table event): 0.94 at 5544 (docs/imitation_tasks.md)
   launch flip_table "$secs" flip last
-  # the kip down with its goal set weighted as the kip up's and half its episodes along the open-loop kip down
-  # (docs/kip_tasks.md, The kip down's reward)
-  launch kip_down "$secs" kip_down last env.rewards.upside_down_contacts.weight=5.0 \
-    env.rewards.upside_down_orientation.weight=1.0 "+env.events.kip_rsi={func: recorded_state_init, mode: reset, \
-training_only: true, params: {path: assets/references/kip_down_open_loop_states.npz, fraction: 0.5}}"
+  # the kip down with its goal set weighted as the kip up's and half its episodes along the open-loop kip down (its
+  # config holds both; 378 CPU iterations: docs/kip_tasks.md, The kip down's reward)
+  launch kip_down "$secs" kip_down last
   [ -n "${CHECK_ONLY:-}" ] && return
   echo "started $(ls "$LOGS" | grep -vc out) runs for ${secs} s each"
 }

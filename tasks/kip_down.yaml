@@ -7,8 +7,11 @@ description: From standing on both wheels, kip down to lie upside down on the he
 
 env:
   rewards:
-    upside_down_contacts: {params: {active: after}}
-    upside_down_orientation: {params: {active: after}}
+    # the goal set (A) takes the weights of the kip up's goal set (B): with Table S4's 0.1 and 0.1 a kip down was
+    # worth +0.9 over standing still for the 5 s episode (`python -m umv_lab.capability.kip task=kip_down
+    # audit=true`), and the first GPU run (586 it) never left its wheels (docs/kip_tasks.md, The kip down's reward)
+    upside_down_contacts: {weight: 5.0, params: {active: after}}
+    upside_down_orientation: {weight: 1.0, params: {active: after}}
     upright_contacts: {params: {active: before}}
     upright_orientation: {params: {active: before}}
     upright_head_orientation: {params: {active: before}}

@@ -80,6 +80,34 @@ def test_kip_down_is_the_mirror_of_kip_up():
         assert down["env"]["rewards"][name]["params"]["active"] == flip[a], name
     assert kip_eval.goal_of(up) == "upright" and kip_eval.goal_of(down) == "inverted"
     assert down["env"]["events"]["reset_state"]["params"]["roll"] == [0.0, 0.0]
+    # the goal pose pays as much in both (docs/kip_tasks.md, The kip down's reward): at Table S4's 0.1 a kip down
+    # was worth +0.9 over standing still
+    for goal_down, goal_up in (
+        ("upside_down_contacts", "upright_contacts"),
+        ("upside_down_orientation", "upright_orientation"),
+    ):
+        assert down["env"]["rewards"][goal_down]["weight"] == up["env"]["rewards"][goal_up]["weight"]
+
+
+def test_the_recorded_kip_down_ends_upside_down_at_rest(kip_env):
+    """The open-loop kip down (``python -m umv_lab.capability.kip task=kip_down record=``) starts on the wheels
+    and ends where ``suite=kip`` counts a kip down: written into the worlds, its first state is upright, its last
+    one rests on the head and stays there."""
+    from umv_lab.envs.start_states import StartStates
+
+    env = kip_env
+    states, since = StartStates.load_along_stunt("assets/references/kip_down_open_loop_states.npz")
+    assert since[0] < 0.05 and since[-1] > 1.5, "from the trigger to the end of the settle"
+    ok = torch.zeros(env.num_envs, dtype=torch.bool)
+    env.reset()
+    StartStates(states.joint_q[:1], states.joint_qd[:1], states.joint_names).apply(env)
+    assert (env.robot.projected_gravity[:, 2] < -0.9).all(), "the first state stands on the wheels"
+    StartStates(states.joint_q[-1:], states.joint_qd[-1:], states.joint_names).apply(env)
+    zero = torch.zeros(env.num_envs, env.action_manager.action_dim)
+    for _ in range(25):  # 0.5 s of zero setpoints: tucked, as the kip down's style set asks
+        env.step(zero)
+    assert kip_eval.goal_reached(env, "inverted", failed=ok).all()
+    assert not kip_eval.goal_reached(env, "upright", failed=ok).any()
 
 
 class _Terminations:

@@ -5,14 +5,16 @@
 segments of ``SEGMENT_S`` each, a neck, head and rear-wheel setpoint per segment, then the last one held for
 ``SETTLE_S``. Head and neck setpoints reach ``FULL_EFFORT`` rad past zero, far beyond the joint stops, so the
 PD law asks for full torque and the motor model decides what the robot gets (as a policy's actions would).
-Score: the base's height rise, plus 2 when the robot ends upright on both wheels with the head off the ground.
+Score (kip up): the base's height rise, plus 2 when the robot ends upright on both wheels with the head off the
+ground. With ``task=kip_down`` the same search starts upright on the wheels and scores the kip down: 2 when it ends
+at rest upside down on the head with both wheels free (the ``suite=kip`` verdict), plus the base's projected gravity z.
 
 With ``rules=true`` every termination of the task is on at its final threshold and a world that breaks one fails.
 
-``python -m umv_lab.capability.kip [population=64] [iterations=12] [rules=false] [out=<file.json>]
-[record=<states.npz>]`` (2-core CPU: under a minute per 12 iterations of 64). ``record`` keeps the states along the
-best kip, which ``recorded_state_init`` starts kip-up episodes from; ``audit=true`` prints the task's per-term
-returns of resting on the head and of that kip (``reward_audit``).
+``python -m umv_lab.capability.kip [task=kip_up|kip_down] [population=64] [iterations=12] [rules=false]
+[out=<file.json>] [record=<states.npz>] [audit=false]`` (2-core CPU: under a minute per 12 iterations of 64).
+``record`` keeps the states along the best kip, which ``recorded_state_init`` starts episodes from; ``audit=true``
+prints the task's per-term returns of resting in the start pose and of that kip (``reward_audit``).
 """
 
 from __future__ import annotations
@@ -35,8 +37,7 @@ HOLD_S = 0.2  # s at rest on the head before the profile starts
 SETTLE_S = 1.0  # s with the last knot held
 FULL_EFFORT = 4.5  # rad: |setpoint| of head and neck at the ends of the search range (action 3 x scale 1.5)
 WHEEL_SPEED = 15.0  # rad/s: rear-wheel speed setpoint range (action 1 x scale 15)
-UPRIGHT_GZ = -0.9  # projected gravity z below this: upright (the kip-up success threshold)
-CONTACT_N = 5.0  # N: a body in contact
+GOALS = {"kip_up": "upright", "kip_down": "inverted"}  # the task's goal pose (``umv_lab.eval.kip``)
 
 
 def kip_env(
@@ -95,7 +96,8 @@ class ProbeResult:
     rise: float  # m: peak root height minus the start's
     peak_root_z: float  # m
     start_root_z: float  # m
-    upright: bool  # ends upright on both wheels, the head off the ground (and, with rules, nothing terminated)
+    goal: str  # the task's goal pose: upright (kip up) or inverted (kip down)
+    reached: bool  # ends in it as ``suite=kip`` judges (and, with rules, nothing terminated)
     terminated_by: list[str]  # with rules: the terminations the best profile broke
     final_g_z: float
     final_forces: dict[str, float]
@@ -111,9 +113,13 @@ class ProbeResult:
     evaluations: int
 
 
-def rollout(env: Any, params: torch.Tensor, trace: list | None = None) -> tuple[torch.Tensor, dict[str, Any]]:
-    """Run profiles ``params (N, 3 * KNOTS)`` in [-1, 1] from the start pose; scores ``(N,)`` and per-world records.
-    With ``trace`` (a list), world 0's state after each step from the profile's start on is appended to it."""
+def rollout(
+    env: Any, params: torch.Tensor, trace: list | None = None, goal: str = "upright"
+) -> tuple[torch.Tensor, dict[str, Any]]:
+    """Run profiles ``params (N, 3 * KNOTS)`` in [-1, 1] from the start pose; scores ``(N,)`` and per-world records
+    (``reached``: the ``goal`` pose of ``suite=kip`` at the end). With ``trace`` (a list), world 0's state after each
+    step from the profile's start on is appended to it."""
+    from umv_lab.eval.kip import goal_reached
     from umv_lab.mdp.pose import no_load_speed
 
     n = env.num_envs
@@ -146,22 +152,19 @@ def rollout(env: Any, params: torch.Tensor, trace: list | None = None) -> tuple[
         rec["speed"] = torch.maximum(rec["speed"], (act.motor_speed.abs() / no_load_speed(env)).amax(1))
         rec["torque"] = torch.maximum(rec["torque"], act.tau[:, tq].abs() / act.stall_torque[tq])
     s = _state(env)
-    upright = (
-        (s["g_z"] < UPRIGHT_GZ)
-        & (s["front_wheel_force"] > CONTACT_N)
-        & (s["rear_wheel_force"] > CONTACT_N)
-        & (s["head_force"] <= CONTACT_N)
-        & ~failed
-    )
     rise = peak_z - start_z
-    score = rise.clamp(max=1.5) + 2.0 * upright.float() - 0.5 * s["g_z"] - 3.0 * failed.float()
+    reached = goal_reached(env, goal, failed)
+    if goal == "upright":
+        score = rise.clamp(max=1.5) + 2.0 * reached.float() - 0.5 * s["g_z"] - 3.0 * failed.float()
+    else:
+        score = 2.0 * reached.float() + s["g_z"] - 3.0 * failed.float()
     return score, {
         "failed": failed,
         "ended_by": ended_by,
         "rise": rise,
         "peak_z": peak_z,
         "start_z": start_z,
-        "upright": upright,
+        "reached": reached,
         "final": s,
         **rec,
     }
@@ -195,6 +198,7 @@ def _scales(env: Any) -> torch.Tensor:
 
 
 def probe(
+    task: str = "kip_up",
     population: int = 64,
     iterations: int = 12,
     elites: int = 8,
@@ -202,19 +206,23 @@ def probe(
     rules: bool = False,
     record: str | None = None,
 ) -> ProbeResult:
-    """Search open-loop kips from the inverted start pose; the best one, rolled out again for its figures. With
+    """Search open-loop kips from the ``task``'s start pose (kip up: on the head; kip down: on the wheels); the
+    best one, rolled out again for its figures. With
     ``record``, the states of that rollout from the profile's start to its end are written to this ``.npz`` file
     (``StartStates``, with ``time_since_trigger``: the kip up's ``recorded_state_init`` starts episodes there)."""
     from umv_lab.capability.cem import cross_entropy_search
 
-    env = kip_env(population, rules=rules)
+    if task not in GOALS:
+        raise ValueError(f"kip probe: task must be one of {', '.join(GOALS)}, got '{task}'")
+    goal = GOALS[task]
+    env = kip_env(population, task, rules=rules)
     t0 = time.perf_counter()
 
     def log(it: int, best: torch.Tensor) -> None:
         print(f"  iteration {it}: best score {best.item():.3f} ({time.perf_counter() - t0:.0f} s)", flush=True)
 
     res = cross_entropy_search(
-        lambda p: rollout(env, p)[0],
+        lambda p: rollout(env, p, goal=goal)[0],
         designs=1,
         dim=3 * KNOTS,
         population=population,
@@ -227,7 +235,7 @@ def probe(
     seconds = time.perf_counter() - t0
     best = res.best_params[0]
     trace: list[StartStates] = []
-    score, rec = rollout(env, best.expand(population, -1).contiguous(), trace)
+    score, rec = rollout(env, best.expand(population, -1).contiguous(), trace, goal)
     if record:
         _save_trace(trace, env.step_dt, record)
     f = rec["final"]
@@ -236,7 +244,8 @@ def probe(
         rise=float(rec["rise"][0]),
         peak_root_z=float(rec["peak_z"][0]),
         start_root_z=float(rec["start_z"][0]),
-        upright=bool(rec["upright"][0]),
+        goal=goal,
+        reached=bool(rec["reached"][0]),
         terminated_by=[m for m, e in zip(env.termination_manager.names, rec["ended_by"][0].tolist()) if e],
         final_g_z=float(f["g_z"][0]),
         final_forces={k: float(v[0]) for k, v in f.items() if k.endswith("_force")},
@@ -293,6 +302,7 @@ def reward_audit(env: Any, profile: torch.Tensor, seconds: float = 5.0) -> dict[
 OPTIONS = Command(
     "kip probe",
     (
+        Option("task", "str", "kip_up", "kip_up (from the head) or kip_down (from the wheels)", choices=tuple(GOALS)),
         Option("population", "int", 64, "worlds of the search", positive=True),
         Option("iterations", "int", 12, "search iterations", positive=True),
         Option("rules", "bool", False, "every termination of the task on at its final threshold"),
@@ -310,11 +320,12 @@ def main(argv: list[str]) -> int:
     opts = OPTIONS.parse_or_usage(argv)
     if opts is None:
         return 2
-    print("start pose at rest (zero actions, 2 s):", json.dumps(settle(), indent=1), flush=True)
-    result = probe(opts["population"], opts["iterations"], rules=opts["rules"], record=opts["record"])
+    task = opts["task"]
+    print("start pose at rest (zero actions, 2 s):", json.dumps(settle(task=task), indent=1), flush=True)
+    result = probe(task, opts["population"], opts["iterations"], rules=opts["rules"], record=opts["record"])
     print_json(asdict(result), opts["out"])
     if opts["audit"]:
-        audit = reward_audit(kip_env(8), torch.tensor(result.profile))
+        audit = reward_audit(kip_env(8, opts["task"]), torch.tensor(result.profile))
         print("reward audit (5 s, trigger at 0.2 s):", json.dumps(audit, indent=1))
     return 0
 

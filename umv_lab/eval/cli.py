@@ -7,8 +7,9 @@ driven along waypoint lists, or laps of an oval with two 75 cm tables (consecuti
 ``out`` receives ``<suite>.json`` and, for the ablation, ``jump_ablation.png``.
 Pose policies (kip_up, kip_down): ``suite=kip repeats=<episodes> out=<dir>``: success rate, peak base height and
 peak motor power (``umv_lab/eval/kip.py``); ``suite=kip_loop start_from=<kip down>``: the kip up from the kip
-down's recorded end states; ``suite=kip_reach start_from=<states.npz>``: the kip up from states recorded along a kip
-(``python -m umv_lab.capability.kip record=``), by their time after the trigger. ``umv eval --help`` lists the options.
+down's recorded end states; ``suite=kip_reach start_from=<states.npz>``: the kip (up or down) from states recorded
+along one (``python -m umv_lab.capability.kip [task=kip_down] record=``), by their time after the trigger.
+``umv eval --help`` lists the options.
 Imitation policies (flip, flip_table, lateral_jump; also pi_lj0): ``suite=flip|flip_table|lateral_jump``
 (``umv_lab/eval/flip.py``, ``umv_lab/eval/lateral_jump.py``).
 Wheelie policies (steerable_wheelie, autonomous_wheelie): ``suite=wheelie`` (``umv_lab/eval/wheelie.py``).
@@ -224,7 +225,7 @@ def _run_kip(opts: dict[str, Any], overrides: list[str]) -> int:
             states, since = StartStates.load_along_stunt(opts["start_from"])
         except ValueError as e:
             raise ConfigError(f"eval: start_from: {e}") from None
-        reach = kip.evaluate_kip_reach(env, actor, states, since)
+        reach = kip.evaluate_kip_reach(env, actor, states, since, kip.goal_of(cfg))
         print(f"kip reach of {opts['checkpoint']} ({cfg['task']}) from {opts['start_from']}, {episodes} worlds a bin:")
         report(reach, opts["checkpoint"], "kip_reach", opts["out"])
         return 0

@@ -63,6 +63,18 @@ def kip_down_success(
     )
 
 
+def goal_reached(env: Any, goal: str, failed: torch.Tensor) -> torch.Tensor:
+    """``(N,)`` bool: each world in the ``goal`` pose now (``upright``: :func:`kip_up_success`, ``inverted``:
+    :func:`kip_down_success`), from its latest policy step's peak contact forces."""
+    robot, contacts = env.robot, env.sim.contacts
+    head = contacts.peak[:, contacts.column("head")]
+    wheels = contacts.peak[:, [contacts.column("front_wheel"), contacts.column("rear_wheel")]]
+    g_z = robot.projected_gravity[:, 2]
+    if goal == "upright":
+        return kip_up_success(g_z, head, wheels, robot.root_lin_vel_b[:, 0], failed)
+    return kip_down_success(g_z, head, wheels, torch.linalg.vector_norm(robot.root_lin_vel_w, dim=1), failed)
+
+
 def goal_of(cfg: dict[str, Any]) -> str:
     """``upright`` when the task's upright contact reward is active after the trigger (kip up), else ``inverted``."""
     term = (cfg["env"].get("rewards") or {}).get("upright_contacts")
@@ -139,7 +151,7 @@ def evaluate_kip(
     if start is not None:
         obs = start.apply(env)
     n, dev = env.num_envs, env.device
-    robot, act_model, contacts = env.robot, env.sim.actuator, env.sim.contacts
+    robot, act_model = env.robot, env.sim.actuator
     names = env.termination_manager.names
     alive = torch.ones(n, dtype=torch.bool, device=dev)
     ended_by = torch.zeros(n, len(names), dtype=torch.bool, device=dev)
@@ -156,13 +168,7 @@ def evaluate_kip(
         peak_mech = torch.where(alive, torch.maximum(peak_mech, act_model.mechanical_power), peak_mech)
         peak_elec = torch.where(alive, torch.maximum(peak_elec, act_model.peak_power), peak_elec)
     failed = ~alive
-    head = contacts.peak[:, contacts.column("head")]
-    wheels = contacts.peak[:, [contacts.column("front_wheel"), contacts.column("rear_wheel")]]
-    g_z = robot.projected_gravity[:, 2]
-    if goal == "upright":
-        success = kip_up_success(g_z, head, wheels, robot.root_lin_vel_b[:, 0], failed)
-    else:
-        success = kip_down_success(g_z, head, wheels, torch.linalg.vector_norm(robot.root_lin_vel_w, dim=1), failed)
+    success = goal_reached(env, goal, failed)
     counts = {name: int(c) for name, c in zip(names, ended_by.sum(0).tolist()) if c}
     return KipResult(
         goal=goal,
@@ -228,17 +234,20 @@ class KipReach:
         return "\n".join([head, *rows])
 
 
-def evaluate_kip_reach(env: Any, actor: Any, states: StartStates, since: torch.Tensor) -> KipReach:
+def evaluate_kip_reach(
+    env: Any, actor: Any, states: StartStates, since: torch.Tensor, goal: str = "upright"
+) -> KipReach:
     """How far back along a recorded kip the policy completes it: for each bin of ``REACH_BINS_S``, every world
     starts from one of the bin's states (``since (M,)``: each state's time after the trigger) with the trigger
-    firing at once, and the kip-up verdict is taken 1.8 s later (``evaluate_kip``)."""
+    firing at once, and the ``goal`` verdict (the kip up's ``upright``, the kip down's ``inverted``) is taken 1.8 s
+    later (``evaluate_kip``)."""
     out = KipReach([], [], [], [], [])
     for lo, hi in itertools.pairwise(REACH_BINS_S):
         rows = ((since > lo) & (since <= hi)).nonzero().flatten()
         if len(rows) == 0:
             continue
         sub = StartStates(states.joint_q[rows], states.joint_qd[rows], states.joint_names)
-        r = evaluate_kip(env, actor, "upright", trigger_s=0.0, start=sub)
+        r = evaluate_kip(env, actor, goal, trigger_s=0.0, start=sub)
         out.bins.append((lo, hi))
         out.states.append(len(rows))
         out.success.append(round(float(r.success.float().mean()), 3))
