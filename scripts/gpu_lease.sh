@@ -15,7 +15,8 @@
 # `start` installs the staged site (the last .dsN, after the calls that copied the others to /tmp/dw), seeds the runs from
 # checkpoints/, starts them (each ends itself with a checkpoint `train seconds` after it started: run.stop_after_s),
 # then collects. `collect` waits up to `wait seconds` (less once every run has ended), then packs each run's config,
-# newest checkpoint, events and log into $OUT/<name>.tgz, the eighth run on in $OUT/rest.tgz (8 files come back).
+# newest checkpoint, events and log into $OUT/<name>.tgz, the seventh run on in $OUT/rest.tgz, and the kernel cache
+# (8 files come back).
 # Import each one here: scripts/import_gpu_run.sh <files_at>/<name>.tgz logs/gpu<N>/<name>; rest.tgz: unpack it
 # (tar xzf rest.tgz -C <dir>) and import each <dir>/<name>.
 # Kernel cache: `collect` also brings back warp_cache.tgz, the kernels every run compiled (all runs' WARP_CACHE_PATHs
@@ -28,10 +29,13 @@ export PYTHONPATH=/tmp/site:$PWD PYTHONUNBUFFERED=1 GIT_PYTHON_REFRESH=quiet
 LOGS=/tmp/lease            # per run: <name>/chunk.log; out/<name>/train.log (gpu_train_chunk.sh's log)
 C=${CHUNK_SCRIPT:-scripts/gpu_train_chunk.sh}  # CHUNK_SCRIPT: a stand-in, to try the lease logic off the device
 
-seed() { [ -d "/tmp/runs/$2/g0" ] || { mkdir -p "/tmp/runs/$2" && cp -r "checkpoints/$1" "/tmp/runs/$2/g0"; }; }  # <ckpt> <subdir>
-
-launch() {  # <name> <train s> <task> <resume: a dir, "last" or "-"> [overrides...]: one detached run
-  local name=$1 secs=$2; shift 2
+launch() {  # <name> <train s> <task> <checkpoints/ folder to resume, or "-" for a new run> [overrides...]
+  local name=$1 secs=$2 task=$3 from=$4 resume=-; shift 4
+  if [ "$from" != "-" ]; then  # the run resumes from a copy of the folder (seeded once per machine)
+    [ -d "/tmp/runs/$name/$task/g0" ] || { mkdir -p "/tmp/runs/$name/$task" && cp -r "checkpoints/$from" "/tmp/runs/$name/$task/g0"; }
+    resume=last
+  fi
+  set -- "$task" "$resume" "$@"
   if [ -n "${CHECK_ONLY:-}" ]; then CHUNK_CHECK=1 CHUNK_NAME="$name" bash $C "$secs" "$@"; return; fi
   mkdir -p "$LOGS/$name"
   [ -d /tmp/wc_seed ] && [ ! -d "/tmp/wc_$name" ] && cp -r /tmp/wc_seed "/tmp/wc_$name"  # the carried kernels
@@ -52,31 +56,24 @@ start() {
     echo "warp kernel cache carried: $(find /tmp/wc_seed -mindepth 2 -maxdepth 2 -type d | wc -l) kernel modules"
   fi
   [ -z "${CHECK_ONLY:-}" ] && [ -d "$LOGS" ] && { echo "runs already started on this machine: $(ls "$LOGS")"; return; }
-  seed jump_gpu jump/jump
-  seed kip_up_rsi_gpu kip_up_rsi/kip_up
-  seed kip_down_rsi_cpu kip_down/kip_down
-  seed autonomous_wheelie_gpu autonomous_wheelie/autonomous_wheelie
-  seed lateral_jump0_gpu lateral_jump0/lateral_jump0
-  seed steerable_wheelie_gpu steerable_wheelie/steerable_wheelie
-  seed flip_table_gpu flip_table/flip
   # not resumed: kip_up (the from-rest run) and turn_b, stalled (docs/kip_tasks.md, guided_tasks.md); flip_from_drive,
   # shipped (export/flip_from_drive.onnx, row 17 100/100). jump_gpu carries entropy_coef 0 since 1341 (its std had
   # grown to 2.2-4.2; 20 cm JumpUp 5/8 at 1616 against 3/8 at 1340: docs/jump_tasks.md). jump_s1 (scale 1.0) rests at
   # 450: no better than the 0.1 run. One H200 makes ~0.4 M env-steps/s of these tasks however many runs share it
   # (docs/benchmarks.md, Nine runs on one H200): fewer runs, more steps each.
-  launch jump "$secs" jump last
+  launch jump "$secs" jump jump_gpu
   # the kip up started along the open-loop kip inside its push (the config holds the event, until_s 0.9), its action
   # std held at 0.25 or more: at 558 it had collapsed to 0.04 on the head and neck again (docs/kip_tasks.md)
-  launch kip_up_rsi "$secs" kip_up last "+agent.actor.distribution_cfg.std_range=[0.25,1000000.0]"
-  launch steerable_wheelie "$secs" steerable_wheelie last
+  launch kip_up_rsi "$secs" kip_up kip_up_rsi_gpu "+agent.actor.distribution_cfg.std_range=[0.25,1000000.0]"
+  launch steerable_wheelie "$secs" steerable_wheelie steerable_wheelie_gpu
   # pi_aw (issue 22) and pi_lj0 (issue 21) without the entropy bonus, as the jump: their std grew to 5.4 / 3.4
-  launch autonomous_wheelie "$secs" autonomous_wheelie last agent.algorithm.entropy_coef=0.0
-  launch lateral_jump0 "$secs" lateral_jump0 last agent.algorithm.entropy_coef=0.0
+  launch autonomous_wheelie "$secs" autonomous_wheelie autonomous_wheelie_gpu agent.algorithm.entropy_coef=0.0
+  launch lateral_jump0 "$secs" lateral_jump0 lateral_jump0_gpu agent.algorithm.entropy_coef=0.0
   # flip_table (its config carries the raised reference and the table event): 0.94 at 5544 (docs/imitation_tasks.md)
-  launch flip_table "$secs" flip last
+  launch flip_table "$secs" flip flip_table_gpu
   # the kip down with its goal set weighted as the kip up's and half its episodes along the open-loop kip down (its
   # config holds both; 378 CPU iterations: docs/kip_tasks.md, The kip down's reward)
-  launch kip_down "$secs" kip_down last
+  launch kip_down "$secs" kip_down kip_down_rsi_cpu
   [ -n "${CHECK_ONLY:-}" ] && return
   echo "started $(ls "$LOGS" | grep -vc out) runs for ${secs} s each"
 }

@@ -207,9 +207,9 @@ def probe(
     record: str | None = None,
 ) -> ProbeResult:
     """Search open-loop kips from the ``task``'s start pose (kip up: on the head; kip down: on the wheels); the
-    best one, rolled out again for its figures. With
-    ``record``, the states of that rollout from the profile's start to its end are written to this ``.npz`` file
-    (``StartStates``, with ``time_since_trigger``: the kip up's ``recorded_state_init`` starts episodes there)."""
+    best one, rolled out again for its figures. With ``record``, the states of that rollout from the profile's start
+    to its end are written to this ``.npz`` file (``StartStates``, with ``time_since_trigger``: the task's
+    ``recorded_state_init`` starts episodes there)."""
     from umv_lab.capability.cem import cross_entropy_search
 
     if task not in GOALS:
@@ -264,7 +264,7 @@ def probe(
 
 def reward_audit(env: Any, profile: torch.Tensor, seconds: float = 5.0) -> dict[str, dict[str, float]]:
     """The task's per-term returns (weight x dt summed, mean over the worlds, nominal physics, terminations off)
-    over ``seconds`` with the trigger at ``HOLD_S``, for zero actions (resting on the head), for the open-loop
+    over ``seconds`` with the trigger at ``HOLD_S``, for zero actions (resting in the start pose), for the open-loop
     kip ``profile`` with its last knot held, and for that kip followed by zero setpoints."""
     n, steps = env.num_envs, round(seconds / env.step_dt)
     env.command_manager.term("stunt").set_trigger_range((HOLD_S, HOLD_S))
@@ -325,7 +325,7 @@ def main(argv: list[str]) -> int:
     result = probe(task, opts["population"], opts["iterations"], rules=opts["rules"], record=opts["record"])
     print_json(asdict(result), opts["out"])
     if opts["audit"]:
-        audit = reward_audit(kip_env(8, opts["task"]), torch.tensor(result.profile))
+        audit = reward_audit(kip_env(8, task), torch.tensor(result.profile))
         print("reward audit (5 s, trigger at 0.2 s):", json.dumps(audit, indent=1))
     return 0
 

@@ -208,7 +208,8 @@ REACH_BINS_S = (0.0, 0.1, 0.2, 0.3, 0.45, 0.6, 0.9, 2.0)  # s after the trigger:
 
 @dataclass
 class KipReach:
-    """Success of a kip up started from recorded states along a kip, per bin of their time since the trigger."""
+    """Success of a kip (up or down) started from recorded states along one, per bin of their time since the
+    trigger."""
 
     bins: list[tuple[float, float]]
     states: list[int]  # recorded states in each bin
